@@ -1,0 +1,19 @@
+"""Gymnasium environments of the paper's experiments (import name ``regmpc_envs``).
+
+Independent of regmpc: ``register_envs()`` adds every id under the ``regmpc/`` namespace, and
+``import regmpc`` calls it.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+
+# id -> (entry point, max_episode_steps, kwargs)
+ENVIRONMENTS: dict[str, tuple[str, int, dict]] = {}
+
+
+def register_envs() -> None:
+    """Register every environment of this package with Gymnasium (safe to call twice)."""
+    for env_id, (entry_point, max_steps, kwargs) in ENVIRONMENTS.items():
+        if env_id not in gym.registry:
+            gym.register(id=env_id, entry_point=entry_point, max_episode_steps=max_steps, kwargs=kwargs)

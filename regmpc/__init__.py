@@ -1,0 +1,12 @@
+"""regmpc: model-based RL with DAE-regularised trajectory optimisation, for Stable-Baselines3.
+
+Importing it registers the project's Gymnasium environments.
+"""
+
+import regmpc_envs
+from regmpc.policies import MlpPolicy, MPCPolicy
+from regmpc.regmpc import RegularizedMPC, __version__
+
+regmpc_envs.register_envs()
+
+__all__ = ["MPCPolicy", "MlpPolicy", "RegularizedMPC", "__version__"]

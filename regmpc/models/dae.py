@@ -1,0 +1,84 @@
+"""The denoising autoencoder regulariser (Boney et al. 2019, Sec. 3)."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+
+import torch
+from torch import nn
+
+from regmpc.models.mlp import BatchedMLP
+from regmpc.models.regularizer import WindowRegularizer
+from regmpc.models.training import member_indices, run_epochs
+
+
+class DenoisingAutoencoder(WindowRegularizer):
+    """A DAE ``g`` trained to remove Gaussian noise from replay windows.
+
+    For Gaussian corruption the optimal denoiser satisfies ``g(x) - x ~ sigma^2 d/dx log p(x)``,
+    so the penalty ``||g(x) - x||^2`` is small on familiar windows and its gradient points back to
+    the data. With ``stop_gradient=True`` the gradient flows only through ``x`` (the paper's exact
+    estimator of the log-density gradient); the paper found the plain penalty (default) as good.
+
+    :param hidden_sizes: hidden widths (default the dynamics model's three layers of 200).
+    :param noise_std: corruption std in the standardised space (the paper's DAE noise sigma).
+    :param stop_gradient: treat ``g(x)`` as a constant in the penalty's gradient.
+    """
+
+    def __init__(
+        self,
+        obs_dim: int,
+        act_dim: int,
+        window: int = 1,
+        hidden_sizes: Sequence[int] = (200, 200, 200),
+        noise_std: float = 0.1,
+        stop_gradient: bool = False,
+        activation: type[nn.Module] = nn.SiLU,
+    ) -> None:
+        super().__init__(obs_dim, act_dim, window)
+        if noise_std <= 0:
+            raise ValueError(f"dae_noise_std must be positive, got {noise_std}.")
+        self.noise_std = noise_std
+        self.stop_gradient = stop_gradient
+        self.net = BatchedMLP(self.window_dim, self.window_dim, hidden_sizes, 1, activation)
+
+    def denoise(self, windows: torch.Tensor) -> torch.Tensor:
+        """g(x) for standardised windows (..., window_dim)."""
+        flat = windows.reshape(1, -1, self.window_dim)
+        return self.net(flat).reshape(windows.shape)
+
+    def _window_penalty(self, windows: torch.Tensor) -> torch.Tensor:
+        denoised = self.denoise(windows)
+        if self.stop_gradient:
+            denoised = denoised.detach()
+        return ((denoised - windows) ** 2).sum(-1)
+
+    def _fit_normalized(
+        self,
+        windows: torch.Tensor,
+        epochs: int = 100,
+        batch_size: int = 256,
+        learning_rate: float = 1e-3,
+        progress: bool = False,
+        generator: torch.Generator | None = None,
+    ) -> dict[str, float]:
+        started = time.perf_counter()
+        optimizer = torch.optim.Adam(self.net.parameters(), lr=learning_rate)
+
+        def step(batch: torch.Tensor) -> float:
+            clean = windows[batch[0]]
+            noisy = clean + self.noise_std * torch.randn_like(clean)
+            loss = ((self.denoise(noisy) - clean) ** 2).sum(-1).mean()
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            optimizer.step()
+            return loss.item()
+
+        indices = member_indices(len(windows), 1, False, generator)
+        with torch.enable_grad():
+            loss = run_epochs(step, indices, epochs, batch_size, "dae", progress, generator)
+        return {"loss": loss, "seconds": time.perf_counter() - started}
+
+    def flops_per_window(self) -> int:
+        return self.net.flops_per_sample()

@@ -1,0 +1,145 @@
+"""Probabilistic dynamics model: a (batched) MLP predicting mean and log-variance of the state change.
+
+One class serves the single network of the paper (``ensemble_size=1``) and PETS's ensemble: all
+members are evaluated in one batched product per layer.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from regmpc.models.mlp import BatchedMLP
+from regmpc.models.normalizer import Normalizer
+from regmpc.models.training import member_indices, run_epochs, split_validation
+
+
+class ProbabilisticDynamics(nn.Module):
+    """Gaussian model of ``next_obs - obs`` (and optionally the reward) given (obs, action).
+
+    Inputs and targets are standardised inside the model with statistics fitted on the training data,
+    so callers work in the environment's own units. The log-variance is kept between learned soft
+    bounds (PETS's ``max_logvar`` / ``min_logvar``); planning uses the mean only.
+
+    :param obs_dim: observation size O.
+    :param act_dim: action size A (actions as the planner sees them, scaled to [-1, 1]).
+    :param hidden_sizes: hidden widths, default the paper's three layers of 200.
+    :param ensemble_size: number of networks E (1 for RegularizedMPC, 5 for PETS).
+    :param learn_reward: also predict the reward (used when no reward function is known).
+    """
+
+    def __init__(
+        self,
+        obs_dim: int,
+        act_dim: int,
+        hidden_sizes: Sequence[int] = (200, 200, 200),
+        ensemble_size: int = 1,
+        learn_reward: bool = False,
+        activation: type[nn.Module] = nn.SiLU,
+    ) -> None:
+        super().__init__()
+        self.obs_dim, self.act_dim = obs_dim, act_dim
+        self.ensemble_size = ensemble_size
+        self.learn_reward = learn_reward
+        self.out_dim = obs_dim + int(learn_reward)
+        self.net = BatchedMLP(obs_dim + act_dim, 2 * self.out_dim, hidden_sizes, ensemble_size, activation)
+        self.input_normalizer = Normalizer(obs_dim + act_dim)
+        self.target_normalizer = Normalizer(self.out_dim)
+        self.max_logvar = nn.Parameter(torch.full((1, 1, self.out_dim), 0.5))
+        self.min_logvar = nn.Parameter(torch.full((1, 1, self.out_dim), -10.0))
+
+    def _normalized_outputs(self, inputs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(E, N, O + A) raw inputs -> normalised-target mean and bounded log-variance, each (E, N, out)."""
+        out = self.net(self.input_normalizer.normalize(inputs))
+        mean, logvar = out[..., : self.out_dim], out[..., self.out_dim :]
+        logvar = self.max_logvar - F.softplus(self.max_logvar - logvar)
+        logvar = self.min_logvar + F.softplus(logvar - self.min_logvar)
+        return mean, logvar
+
+    def forward(self, obs: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """Mean prediction in environment units.
+
+        :param obs: (N, O), or (E, N, O) to give each member its own rows.
+        :param action: scaled actions, same leading shape with A features.
+        :return: next observation of the same shape as ``obs``, and the reward (same leading shape)
+            when ``learn_reward`` (else None).
+        """
+        unbatched = obs.dim() == 2
+        inputs = torch.cat([obs, action], dim=-1)
+        if unbatched:
+            inputs = inputs.unsqueeze(0).expand(self.ensemble_size, -1, -1)
+        mean, _ = self._normalized_outputs(inputs)
+        change = self.target_normalizer.denormalize(mean)
+        if unbatched and self.ensemble_size == 1:
+            change = change[0]
+        next_obs = obs + change[..., : self.obs_dim]
+        reward = change[..., self.obs_dim] if self.learn_reward else None
+        return next_obs, reward
+
+    def flops_per_prediction(self) -> int:
+        """Matrix-product FLOPs of one member predicting one transition."""
+        return self.net.flops_per_sample()
+
+    def fit(
+        self,
+        obs: torch.Tensor,
+        action: torch.Tensor,
+        next_obs: torch.Tensor,
+        reward: torch.Tensor | None = None,
+        epochs: int = 100,
+        batch_size: int = 256,
+        learning_rate: float = 1e-3,
+        val_fraction: float = 0.1,
+        bootstrap: bool | None = None,
+        progress: bool = False,
+        generator: torch.Generator | None = None,
+    ) -> dict[str, float]:
+        """Gaussian negative log-likelihood training on all transitions, ``epochs`` passes.
+
+        :param obs, action, next_obs: (N, O), (N, A), (N, O) in environment units (actions scaled).
+        :param reward: (N,) rewards, required when the model learns the reward.
+        :param bootstrap: resample the training rows per member (default: when E > 1).
+        :return: ``nll`` (last epoch, normalised space), ``val_mse`` (held-out, normalised space,
+            NaN without validation rows), ``seconds``.
+        """
+        if self.learn_reward and reward is None:
+            raise ValueError("This dynamics model learns the reward: pass `reward` to fit().")
+        started = time.perf_counter()
+        targets = next_obs - obs
+        if self.learn_reward:
+            assert reward is not None
+            targets = torch.cat([targets, reward.reshape(-1, 1)], dim=-1)
+        inputs = torch.cat([obs, action], dim=-1)
+        self.input_normalizer.fit(inputs)
+        self.target_normalizer.fit(targets)
+        normalized_targets = self.target_normalizer.normalize(targets)
+
+        train_rows, val_rows = split_validation(len(inputs), val_fraction, generator)
+        use_bootstrap = self.ensemble_size > 1 if bootstrap is None else bootstrap
+        indices = train_rows[member_indices(len(train_rows), self.ensemble_size, use_bootstrap, generator)]
+        optimizer = torch.optim.Adam(self.parameters(), lr=learning_rate)
+
+        def step(batch: torch.Tensor) -> float:
+            mean, logvar = self._normalized_outputs(inputs[batch])
+            nll = ((mean - normalized_targets[batch]) ** 2 * torch.exp(-logvar) + logvar).mean(dim=(1, 2)).sum()
+            loss = nll + 0.01 * (self.max_logvar.sum() - self.min_logvar.sum())
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            optimizer.step()
+            return nll.item() / self.ensemble_size
+
+        with torch.enable_grad():
+            nll = run_epochs(step, indices, epochs, batch_size, "dynamics", progress, generator)
+        return {"nll": nll, "val_mse": self.validation_mse(inputs[val_rows], normalized_targets[val_rows]),
+                "seconds": time.perf_counter() - started}
+
+    @torch.no_grad()
+    def validation_mse(self, inputs: torch.Tensor, normalized_targets: torch.Tensor) -> float:
+        if len(inputs) == 0:
+            return float("nan")
+        mean, _ = self._normalized_outputs(inputs.unsqueeze(0).expand(self.ensemble_size, -1, -1))
+        return float(((mean - normalized_targets) ** 2).mean())

@@ -1,0 +1,43 @@
+"""What all planners share: the ``plan`` signature and the rule for failed planning problems."""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+import torch
+
+from regmpc.planning.objective import Objective
+
+logger = logging.getLogger("regmpc")
+
+
+class Planner:
+    """Searches action sequences (B, H, A) maximising ``objective``, within [low, high] per action."""
+
+    def plan(
+        self, objective: Objective, initial_plan: torch.Tensor, low: torch.Tensor, high: torch.Tensor
+    ) -> tuple[torch.Tensor, dict[str, Any]]:
+        """:param initial_plan: (B, H, A) warm start (the previous plan shifted by one step).
+
+        :return: plan (B, H, A) and info with ``failed`` (B,) bool: problems where every candidate's
+            objective was non-finite, for which the initial plan is returned.
+        """
+        raise NotImplementedError
+
+
+def fall_back_where_failed(plan: torch.Tensor, initial_plan: torch.Tensor, failed: torch.Tensor) -> torch.Tensor:
+    """Return ``initial_plan`` rows where planning failed, logging a warning."""
+    if bool(failed.any()):
+        logger.warning(
+            "Planning failed for %d of %d states (every candidate's objective was non-finite); "
+            "executing the previous plan shifted by one step.",
+            int(failed.sum()),
+            failed.numel(),
+        )
+        plan = torch.where(failed[:, None, None], initial_plan, plan)
+    return plan
+
+
+def finite_or_minus_inf(returns: torch.Tensor) -> torch.Tensor:
+    return torch.where(torch.isfinite(returns), returns, torch.full_like(returns, -torch.inf))

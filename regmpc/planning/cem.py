@@ -1,0 +1,80 @@
+"""Cross-entropy method over action sequences, batched over planning problems and population."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+
+from regmpc.planning.base import Planner, fall_back_where_failed, finite_or_minus_inf
+from regmpc.planning.objective import Objective
+
+
+class CEMPlanner(Planner):
+    """PETS-style CEM: truncated-normal samples around a mean plan, refit to the elites.
+
+    Each iteration evaluates all B x ``population_size`` candidates in one objective call. The
+    sampling variance is capped so +-2 std stays inside the bounds (PETS's constrained variance);
+    the final mean is the plan.
+
+    :param population_size: candidates per planning problem and iteration.
+    :param n_elites: best candidates the distribution is refitted to.
+    :param iterations: CEM iterations.
+    :param momentum: weight of the old distribution in each update (PETS's alpha = 0.1).
+    :param min_variance: stop early once every coordinate's variance is below this.
+    :param initial_std: initial sampling std; default a quarter of the bounds' width.
+    """
+
+    def __init__(
+        self,
+        population_size: int = 500,
+        n_elites: int = 50,
+        iterations: int = 5,
+        momentum: float = 0.1,
+        min_variance: float = 1e-3,
+        initial_std: float | None = None,
+    ) -> None:
+        if population_size < 1 or not 1 <= n_elites <= population_size:
+            raise ValueError(
+                f"CEM needs population_size >= 1 and 1 <= n_elites <= population_size, got {population_size} and {n_elites}."
+            )
+        if iterations < 1:
+            raise ValueError(f"CEM needs at least one iteration, got planner_iterations={iterations}.")
+        if not 0.0 <= momentum < 1.0:
+            raise ValueError(f"CEM momentum must be in [0, 1), got {momentum}.")
+        self.population_size = population_size
+        self.n_elites = n_elites
+        self.iterations = iterations
+        self.momentum = momentum
+        self.min_variance = min_variance
+        self.initial_std = initial_std
+
+    def plan(
+        self, objective: Objective, initial_plan: torch.Tensor, low: torch.Tensor, high: torch.Tensor
+    ) -> tuple[torch.Tensor, dict[str, Any]]:
+        n_problems = initial_plan.shape[0]
+        mean = initial_plan.clone()
+        initial_var = ((high - low) / 4) ** 2 if self.initial_std is None else torch.full_like(low, self.initial_std**2)
+        var = initial_var.expand_as(mean).clone()
+        noise = torch.empty((n_problems, self.population_size, *mean.shape[1:]), dtype=mean.dtype, device=mean.device)
+        ever_succeeded = torch.zeros(n_problems, dtype=torch.bool, device=mean.device)
+        for _ in range(self.iterations):
+            if float(var.max()) < self.min_variance:
+                break
+            constrained_var = torch.minimum(torch.minimum((mean - low) ** 2, (high - mean) ** 2) / 4, var)
+            torch.nn.init.trunc_normal_(noise, 0.0, 1.0, -2.0, 2.0)
+            candidates = (mean.unsqueeze(1) + constrained_var.sqrt().unsqueeze(1) * noise).clamp_(low, high)
+            returns, _ = objective(candidates)
+            elite_returns, elite_index = finite_or_minus_inf(returns).topk(self.n_elites, dim=1)
+            elites = torch.gather(candidates, 1, elite_index[:, :, None, None].expand(-1, -1, *mean.shape[1:]))
+            weights = torch.isfinite(elite_returns).to(mean.dtype)[:, :, None, None]
+            counts = weights.sum(1)
+            succeeded = counts[:, 0, 0] > 0
+            elite_mean = (elites * weights).sum(1) / counts.clamp_min(1)
+            elite_var = (((elites - elite_mean.unsqueeze(1)) ** 2) * weights).sum(1) / counts.clamp_min(1)
+            keep = self.momentum + (1 - self.momentum) * (~succeeded).to(mean.dtype)[:, None, None]
+            mean = keep * mean + (1 - keep) * elite_mean
+            var = keep * var + (1 - keep) * elite_var
+            ever_succeeded |= succeeded
+        failed = ~ever_succeeded
+        return fall_back_where_failed(mean, initial_plan, failed), {"failed": failed}

@@ -1,0 +1,100 @@
+"""The objective the planners optimise: imagined return of action sequences minus a regularisation
+penalty. Planners see only ``objective(actions) -> (returns, info)``; which model or regulariser
+sits behind it is this module's business."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, Protocol
+
+import torch
+
+StepFn = Callable[[torch.Tensor, torch.Tensor], tuple[torch.Tensor, torch.Tensor | None]]
+"""(obs (M, O), scaled action (M, A)) -> (next obs (M, O), learned reward (M,) or None)."""
+
+RewardFn = Callable[[torch.Tensor, torch.Tensor, torch.Tensor], torch.Tensor]
+"""(obs (M, O), env-unit action (M, A), next obs (M, O)) -> reward (M,)."""
+
+TerminationFn = Callable[[torch.Tensor, torch.Tensor, torch.Tensor], torch.Tensor]
+"""(obs (M, O), env-unit action (M, A), next obs (M, O)) -> terminated (M,) bool."""
+
+
+class Penalty(Protocol):
+    def penalty(self, obs_seq: torch.Tensor, act_seq: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor: ...
+
+
+class Objective(Protocol):
+    def __call__(self, actions: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any]]: ...
+
+
+class TrajectoryObjective:
+    """``G_reg = sum_t r_t - reg_weight * sum_tau penalty(x_tau)`` for B start states at once.
+
+    :param start_obs: (B, O) the states each planning problem starts from.
+    :param step_fn: one step of the model, on scaled actions.
+    :param reward_fn: known reward in environment units; None to use the model's learned reward.
+    :param termination_fn: imagined termination; rewards after a terminal step are not counted.
+    :param regularizer: anything with ``penalty(obs_seq, act_seq, mask)``; None for no penalty.
+    :param reg_weight: the paper's alpha.
+    :param unscale_action: maps scaled actions in [-1, 1] to environment units for the reward.
+    """
+
+    def __init__(
+        self,
+        start_obs: torch.Tensor,
+        step_fn: StepFn,
+        reward_fn: RewardFn | None = None,
+        termination_fn: TerminationFn | None = None,
+        regularizer: Penalty | None = None,
+        reg_weight: float = 0.0,
+        unscale_action: Callable[[torch.Tensor], torch.Tensor] | None = None,
+    ) -> None:
+        self.start_obs = start_obs
+        self.step_fn = step_fn
+        self.reward_fn = reward_fn
+        self.termination_fn = termination_fn
+        self.regularizer = regularizer if reg_weight != 0.0 else None
+        self.reg_weight = reg_weight
+        self.unscale_action = unscale_action
+
+    def __call__(self, actions: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any]]:
+        """:param actions: (B, N, H, A) scaled action sequences, N candidates per start state.
+
+        :return: returns (B, N) and info with ``observations`` (B, N, H + 1, O), ``rewards``
+            (B, N, H; zero after imagined termination) and ``penalty`` (B, N) or None.
+        """
+        n_problems, n_candidates, horizon, _ = actions.shape
+        if n_problems != self.start_obs.shape[0]:
+            raise ValueError(f"actions are for {n_problems} start states, the objective has {self.start_obs.shape[0]}.")
+        flat_actions = actions.reshape(n_problems * n_candidates, horizon, -1)
+        env_actions = self.unscale_action(flat_actions) if self.unscale_action is not None else flat_actions
+        obs = self.start_obs.unsqueeze(1).expand(-1, n_candidates, -1).reshape(n_problems * n_candidates, -1)
+        alive = torch.ones(obs.shape[0], dtype=obs.dtype, device=obs.device)
+        observations, rewards, alive_before = [obs], [], []
+        for t in range(horizon):
+            next_obs, learned_reward = self.step_fn(obs, flat_actions[:, t])
+            if self.reward_fn is not None:
+                reward = self.reward_fn(obs, env_actions[:, t], next_obs)
+            elif learned_reward is not None:
+                reward = learned_reward
+            else:
+                raise ValueError("No reward function and the model does not learn the reward.")
+            alive_before.append(alive)
+            rewards.append(reward * alive)
+            if self.termination_fn is not None:
+                alive = alive * (~self.termination_fn(obs, env_actions[:, t], next_obs)).to(obs.dtype)
+            obs = next_obs
+            observations.append(obs)
+        reward_seq = torch.stack(rewards, dim=1)
+        returns = reward_seq.sum(1)
+        obs_seq = torch.stack(observations, dim=1)
+        penalty = None
+        if self.regularizer is not None:
+            penalty = self.regularizer.penalty(obs_seq[:, :-1], flat_actions, mask=torch.stack(alive_before, dim=1))
+            returns = returns - self.reg_weight * penalty
+        info = {
+            "observations": obs_seq.reshape(n_problems, n_candidates, horizon + 1, -1),
+            "rewards": reward_seq.reshape(n_problems, n_candidates, horizon),
+            "penalty": None if penalty is None else penalty.reshape(n_problems, n_candidates),
+        }
+        return returns.reshape(n_problems, n_candidates), info

@@ -1,0 +1,400 @@
+"""RegularizedMPC: model-based RL with trajectory optimisation regularised by a denoising autoencoder.
+
+Boney et al., "Regularizing Trajectory Optimization with Denoising Autoencoders", NeurIPS 2019.
+"""
+
+from __future__ import annotations
+
+import io
+import pathlib
+import warnings
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+import torch
+from gymnasium import spaces
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.noise import ActionNoise
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+
+from regmpc.archive import ARCHIVE_MARKER, check_agent_archive, save_atomically
+from regmpc.buffers import EpisodeReplayBuffer
+from regmpc.policies import MPCPolicy
+from regmpc.rewards import get_reward_spec
+
+SelfRegularizedMPC = TypeVar("SelfRegularizedMPC", bound="RegularizedMPC")
+
+__version__ = "0.1.0"
+DEFAULT_EPISODE_LENGTH = 1000
+
+
+class RegularizedMPC(OffPolicyAlgorithm):
+    """Model-predictive control on a learned dynamics model, regularised by a denoising autoencoder.
+
+    Training follows the paper's Algorithm 1: random actions for ``learning_starts`` steps, then
+    after every episode the dynamics model and the regulariser are fitted on all data collected so
+    far, and the next episode is played by planning at every step (MPC). The planning objective
+    is the imagined return minus ``reg_weight`` times the regulariser's penalty.
+
+    :param policy: "MlpPolicy" / "MPCPolicy" (or the class). An environment id in this position
+        with no ``env`` is accepted too: ``RegularizedMPC("HalfCheetah-v5")``.
+    :param env: the environment (an id, a gymnasium.Env or a VecEnv). Box observations and actions.
+    :param planner: "cem" (cross-entropy method) or "adam" (gradient-based planning).
+    :param horizon: planning horizon H in steps (paper: 25 Cartpole/Reacher/Pusher, 30 Half-cheetah, 35 Ant).
+    :param population_size: CEM candidates per iteration (PETS: 400-500).
+    :param n_elites: CEM elites (PETS: 40-50).
+    :param planner_iterations: CEM or Adam iterations per step ("Optim Iters"; default 5 CEM, 10 Adam).
+    :param cem_momentum: weight of the old CEM distribution in each update (PETS's alpha, 0.1).
+    :param planner_lr: Adam learning rate on the scaled actions ("Adam LR").
+    :param n_restarts: Adam initialisations optimised together; the best plan is kept.
+    :param cem_init_iterations: CEM iterations before Adam (paper: 2 Reacher, 5 Pusher).
+    :param regularizer: "dae" (the paper's method), "gaussian" (its baseline) or "none".
+    :param reg_weight: penalty weight alpha.
+    :param dae_window: consecutive (observation, action) pairs per regulariser window (w).
+    :param dae_noise_std: DAE corruption std in the standardised space ("DAE noise sigma").
+    :param dae_stop_gradient: stop the penalty's gradient through the DAE output (paper: no benefit).
+    :param dae_epochs: regulariser epochs per fit (default: ``model_epochs``).
+    :param model_epochs: passes over all data after every episode ("Epochs": 100-1000 in the paper).
+    :param learning_rate: Adam learning rate of the dynamics model and the DAE.
+    :param batch_size: minibatch size of that training.
+    :param model_val_fraction: share of transitions held out to report the model's validation error.
+    :param learning_starts: random steps before the first fit (default: one episode's step limit).
+    :param buffer_size: replay capacity in steps.
+    :param reward_fn: ``(obs, action, next_obs) -> reward`` in torch, actions in env units; default:
+        the registered function for the env id, else the model learns the reward (with a warning).
+    :param termination_fn: ``(obs, action, next_obs) -> bool``; no reward after imagined termination.
+    :param exploration_noise_std: Gaussian noise on the scaled first action when not deterministic.
+    :param policy_kwargs: ``net_arch`` (dynamics hidden sizes, default [200, 200, 200]),
+        ``dae_net_arch``, ``activation_fn`` (default SiLU / swish).
+    """
+
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": MPCPolicy, "MPCPolicy": MPCPolicy}
+    policy: MPCPolicy
+    replay_buffer: EpisodeReplayBuffer | None  # type: ignore[assignment]
+
+    def __init__(
+        self,
+        policy: str | type[MPCPolicy] = "MlpPolicy",
+        env: GymEnv | str | None = None,
+        planner: str = "cem",
+        horizon: int = 30,
+        population_size: int = 500,
+        n_elites: int = 50,
+        planner_iterations: int | None = None,
+        cem_momentum: float = 0.1,
+        planner_lr: float = 0.1,
+        n_restarts: int = 5,
+        cem_init_iterations: int = 0,
+        regularizer: str = "dae",
+        reg_weight: float = 0.1,
+        dae_window: int = 1,
+        dae_noise_std: float = 0.1,
+        dae_stop_gradient: bool = False,
+        dae_epochs: int | None = None,
+        model_epochs: int = 100,
+        learning_rate: float | Schedule = 1e-3,
+        batch_size: int = 256,
+        model_val_fraction: float = 0.1,
+        learning_starts: int | None = None,
+        buffer_size: int = 1_000_000,
+        reward_fn: Any = None,
+        termination_fn: Any = None,
+        exploration_noise_std: float = 0.0,
+        replay_buffer_kwargs: dict[str, Any] | None = None,
+        policy_kwargs: dict[str, Any] | None = None,
+        stats_window_size: int = 100,
+        tensorboard_log: str | None = None,
+        verbose: int = 0,
+        seed: int | None = None,
+        device: torch.device | str = "auto",
+        _init_setup_model: bool = True,
+    ) -> None:
+        if isinstance(policy, str) and policy not in self.policy_aliases and env is None:
+            policy, env = "MlpPolicy", policy
+        if env is None and _init_setup_model:
+            raise ValueError("RegularizedMPC needs an environment: an id such as 'Pendulum-v1', a gymnasium.Env or a VecEnv.")
+        super().__init__(
+            policy,
+            env,  # type: ignore[arg-type]
+            learning_rate,
+            buffer_size=buffer_size,
+            learning_starts=0,
+            batch_size=batch_size,
+            tau=1.0,
+            gamma=1.0,
+            train_freq=(1, "episode"),
+            gradient_steps=1,
+            replay_buffer_class=EpisodeReplayBuffer,
+            replay_buffer_kwargs=replay_buffer_kwargs,
+            policy_kwargs=policy_kwargs,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            verbose=verbose,
+            device=device,
+            support_multi_env=True,
+            seed=seed,
+            sde_support=False,
+        )
+        self.planner, self.horizon = planner, horizon
+        self.population_size, self.n_elites, self.planner_iterations = population_size, n_elites, planner_iterations
+        self.cem_momentum, self.planner_lr = cem_momentum, planner_lr
+        self.n_restarts, self.cem_init_iterations = n_restarts, cem_init_iterations
+        self.regularizer, self.reg_weight = regularizer, reg_weight
+        self.dae_window, self.dae_noise_std, self.dae_stop_gradient = dae_window, dae_noise_std, dae_stop_gradient
+        self.dae_epochs, self.model_epochs, self.model_val_fraction = dae_epochs, model_epochs, model_val_fraction
+        self.reward_fn, self.termination_fn = reward_fn, termination_fn
+        self.exploration_noise_std = exploration_noise_std
+        self.algorithm = type(self).__name__
+        setattr(self, ARCHIVE_MARKER, __version__)
+        self.n_model_fits = 0
+        self.env_id: str | None = None
+        self._plan_state: tuple[np.ndarray, ...] | None = None
+        self._episode_log: list[dict[str, list[float]]] = []
+        if self.env is not None:
+            self._check_spaces()
+            self.env_id = self._detect_env_id()
+            episode_length = self._episode_length()
+            self.learning_starts = episode_length if learning_starts is None else learning_starts
+            if self.n_envs > 1:
+                self.train_freq = (episode_length, "step")  # SB3 allows episodic training with one env only
+            if _init_setup_model and reward_fn is None and get_reward_spec(self.env_id) is None:
+                warnings.warn(
+                    f"No reward function is registered for {self.env_id or 'this environment'}: the dynamics model "
+                    "will learn the reward too. Pass reward_fn=(obs, action, next_obs) -> reward to use a known one.",
+                    stacklevel=2,
+                )
+        if _init_setup_model:
+            self._setup_model()
+
+    # ----------------------------------------------------------------------------- setup
+    def _check_spaces(self) -> None:
+        for name, space in (("observation", self.observation_space), ("action", self.action_space)):
+            if not isinstance(space, spaces.Box):
+                raise ValueError(
+                    f"RegularizedMPC supports Box (continuous) observation and action spaces; the {name} space is "
+                    f"{type(space).__name__}. Flatten it or wrap the environment to give a Box space."
+                )
+
+    def _detect_env_id(self) -> str | None:
+        assert self.env is not None
+        try:
+            spec = self.env.get_attr("spec", [0])[0]
+        except (AttributeError, IndexError):
+            return None
+        return spec.id if spec is not None else None
+
+    def _episode_length(self) -> int:
+        assert self.env is not None
+        try:
+            spec = self.env.get_attr("spec", [0])[0]
+            limit = spec.max_episode_steps if spec is not None else None
+        except (AttributeError, IndexError):
+            limit = None
+        return int(limit) if limit else DEFAULT_EPISODE_LENGTH
+
+    def _policy_settings(self) -> dict[str, Any]:
+        spec = get_reward_spec(self.env_id)
+        reward_fn = self.reward_fn if self.reward_fn is not None else (spec.reward_fn if spec else None)
+        termination_fn = self.termination_fn
+        if termination_fn is None and self.reward_fn is None and spec is not None:
+            termination_fn = spec.termination_fn
+        return dict(
+            reward_fn=reward_fn,
+            termination_fn=termination_fn,
+            regularizer=self.regularizer,
+            reg_weight=self.reg_weight,
+            dae_window=self.dae_window,
+            dae_noise_std=self.dae_noise_std,
+            dae_stop_gradient=self.dae_stop_gradient,
+            planner=self.planner,
+            horizon=self.horizon,
+            population_size=self.population_size,
+            n_elites=self.n_elites,
+            planner_iterations=self.planner_iterations,
+            cem_momentum=self.cem_momentum,
+            planner_lr=self.planner_lr,
+            n_restarts=self.n_restarts,
+            cem_init_iterations=self.cem_init_iterations,
+            exploration_noise_std=self.exploration_noise_std,
+        )
+
+    def _setup_model(self) -> None:
+        self._setup_lr_schedule()
+        self.set_random_seed(self.seed)
+        self.policy = self.policy_class(  # type: ignore[assignment]
+            self.observation_space, self.action_space, self.lr_schedule, **self._policy_settings(), **self.policy_kwargs
+        ).to(self.device)
+        self._convert_train_freq()
+        self.replay_buffer = None  # allocated by learn(): a model loaded for evaluation needs none
+        self._plan_state = None
+        self._episode_log = []
+
+    def _make_replay_buffer(self) -> EpisodeReplayBuffer:
+        assert self.env is not None
+        return EpisodeReplayBuffer(
+            self.buffer_size,
+            self.observation_space,
+            self.action_space,
+            device=self.device,
+            n_envs=self.n_envs,
+            **self.replay_buffer_kwargs,
+        )
+
+    def _excluded_save_params(self) -> list[str]:
+        return [*super()._excluded_save_params(), "_plan_state", "_episode_log"]
+
+    # ----------------------------------------------------------------------------- Algorithm 1
+    def learn(
+        self: SelfRegularizedMPC,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        log_interval: int = 1,
+        tb_log_name: str = "RegularizedMPC",
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfRegularizedMPC:
+        """Run the paper's loop for ``total_timesteps`` environment steps.
+
+        Random actions until the first fit (``learning_starts`` steps); then, after every episode,
+        fit the model and regulariser on all data so far and play the next episode with MPC.
+        ``log_interval`` counts episodes.
+        """
+        if self.replay_buffer is None:
+            self.replay_buffer = self._make_replay_buffer()
+        total_timesteps, callback = self._setup_learn(total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar)
+        callback.on_training_start(locals(), globals())
+        assert self.env is not None
+        while self.num_timesteps < total_timesteps:
+            rollout = self.collect_rollouts(
+                self.env,
+                train_freq=self.train_freq,  # type: ignore[arg-type]
+                action_noise=None,
+                callback=callback,
+                learning_starts=self.learning_starts,
+                replay_buffer=self.replay_buffer,
+                log_interval=log_interval,
+            )
+            if not rollout.continue_training:
+                break
+            if self.num_timesteps >= self.learning_starts:
+                self.train(gradient_steps=1, batch_size=self.batch_size)
+        callback.on_training_end()
+        return self
+
+    def train(self, gradient_steps: int, batch_size: int) -> None:
+        """Fit the dynamics model and the regulariser on the whole replay buffer (``model_epochs`` passes)."""
+        assert self.replay_buffer is not None
+        self.policy.set_training_mode(True)
+        metrics = self.policy.fit(
+            self.replay_buffer,
+            epochs=self.model_epochs,
+            batch_size=batch_size,
+            learning_rate=float(self.lr_schedule(self._current_progress_remaining)),
+            regularizer_epochs=self.dae_epochs,
+            val_fraction=self.model_val_fraction,
+            progress=self.verbose >= 2,
+        )
+        self.policy.set_training_mode(False)
+        self.n_model_fits += 1
+        self.logger.record("train/n_fits", self.n_model_fits)
+        self.logger.record("train/transitions", self.replay_buffer.size() * self.n_envs)
+        for key, value in metrics.items():
+            self.logger.record(f"train/{key}", value)
+
+    def _sample_action(
+        self, learning_starts: int, action_noise: ActionNoise | None = None, n_envs: int = 1
+    ) -> tuple[np.ndarray, np.ndarray]:
+        if self.n_model_fits == 0:
+            env_actions = np.array([self.action_space.sample() for _ in range(n_envs)])
+        else:
+            assert self._last_obs is not None
+            env_actions, self._plan_state = self.policy.predict(
+                self._last_obs,  # type: ignore[arg-type]
+                state=self._plan_state,
+                episode_start=self._last_episode_starts,
+                deterministic=False,
+            )
+            info = self.policy.last_plan_info
+            self._ensure_episode_log(n_envs)
+            for env_index, log in enumerate(self._episode_log):
+                log["imagined_return"].append(float(info["imagined_return"][env_index]))
+                log["plan_seconds"].append(info["plan_seconds"])
+        scaled_actions = self.policy.scale_action(env_actions)
+        return self.policy.unscale_action(scaled_actions), scaled_actions
+
+    def _ensure_episode_log(self, n_envs: int) -> None:
+        if len(self._episode_log) != n_envs:
+            self._episode_log = [{"imagined_return": [], "plan_seconds": [], "rewards": []} for _ in range(n_envs)]
+
+    def _store_transition(
+        self,
+        replay_buffer: ReplayBuffer,
+        buffer_action: np.ndarray,
+        new_obs: np.ndarray | dict[str, np.ndarray],
+        reward: np.ndarray,
+        dones: np.ndarray,
+        infos: list[dict[str, Any]],
+    ) -> None:
+        super()._store_transition(replay_buffer, buffer_action, new_obs, reward, dones, infos)
+        self._last_episode_starts = dones
+        self._ensure_episode_log(len(dones))
+        for env_index, log in enumerate(self._episode_log):
+            log["rewards"].append(float(reward[env_index]))
+            if dones[env_index]:
+                self._record_episode(log)
+                for values in log.values():
+                    values.clear()
+
+    def _record_episode(self, log: dict[str, list[float]]) -> None:
+        """Log an episode's planning statistics: imagined H-step return of each executed plan beside
+        the real return of the H steps that followed (only steps with H real steps after them)."""
+        if self.ep_info_buffer:
+            self.logger.record("rollout/ep_return", self.ep_info_buffer[-1]["r"])
+        if not log["imagined_return"]:
+            return
+        self.logger.record("rollout/plan_ms", 1000.0 * float(np.mean(log["plan_seconds"])))
+        # Planning starts mid-episode right after the first fit; align plans with the episode's last steps.
+        rewards = np.asarray(log["rewards"])[-len(log["imagined_return"]) :]
+        imagined = np.asarray(log["imagined_return"])
+        if len(rewards) >= self.horizon:
+            real = np.convolve(rewards, np.ones(self.horizon), mode="valid")
+            self.logger.record("rollout/imagined_return", float(imagined[: len(real)].mean()))
+            self.logger.record("rollout/real_return_over_horizon", float(real.mean()))
+
+    # ----------------------------------------------------------------------------- save / load
+    def save(
+        self,
+        path: str | pathlib.Path | io.BufferedIOBase,
+        exclude: Any = None,
+        include: Any = None,
+    ) -> None:
+        """Save the whole agent (models, regulariser, normalisers, settings) to a zip.
+
+        Written to a temporary file and moved into place, so a failed save leaves an existing file intact.
+        """
+        if isinstance(path, io.BufferedIOBase):
+            super().save(path, exclude, include)
+            return
+        save_atomically(lambda temporary: BaseAlgorithm.save(self, temporary, exclude, include), path)
+
+    @classmethod
+    def load(  # type: ignore[override]
+        cls: type[SelfRegularizedMPC],
+        path: str | pathlib.Path | io.BufferedIOBase,
+        env: GymEnv | None = None,
+        device: torch.device | str = "auto",
+        custom_objects: dict[str, Any] | None = None,
+        print_system_info: bool = False,
+        force_reset: bool = True,
+        **kwargs: Any,
+    ) -> SelfRegularizedMPC:
+        """Load an agent saved by :meth:`save`; ``env`` is optional (needed only to continue learning).
+
+        :raises ValueError: the file is not a RegularizedMPC archive, or is truncated or corrupted.
+        """
+        if not isinstance(path, io.BufferedIOBase):
+            check_agent_archive(path, cls.__name__)
+        return super().load(path, env, device, custom_objects, print_system_info, force_reset, **kwargs)

@@ -1,0 +1,139 @@
+"""Known reward and termination functions, looked up by environment id.
+
+The paper assumes the reward is a known function of observations and actions. Each function here
+takes ``(obs, action, next_obs)`` batched on the first dimensions, actions in the environment's own
+units, and returns rewards (...,) or terminated flags (...,) as torch tensors.
+
+Where Gymnasium's reward uses something the observation does not hold, the function uses an
+observable proxy, documented in ``RewardSpec.note`` and bounded by the tests:
+the MuJoCo locomotion tasks reward ``(x_after - x_before) / dt``, and x is not observed, so the
+root's x velocity at the end of the step (``qvel[0]``, part of the observation) stands in.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+
+from regmpc.planning.objective import RewardFn, TerminationFn
+
+
+@dataclass(frozen=True)
+class RewardSpec:
+    """A task's reward, optional termination, and whether the reward is exact or a proxy."""
+
+    reward_fn: RewardFn
+    termination_fn: TerminationFn | None = None
+    exact: bool = True
+    note: str = ""
+
+
+_REGISTRY: dict[str, RewardSpec] = {}
+
+
+def register_reward(env_id: str, spec: RewardSpec) -> None:
+    """Make ``spec`` the reward the agents use for ``env_id`` (replaces an earlier entry)."""
+    _REGISTRY[env_id] = spec
+
+
+def get_reward_spec(env_id: str | None) -> RewardSpec | None:
+    """The registered reward for ``env_id``, or None when the model has to learn it."""
+    return _REGISTRY.get(env_id) if env_id else None
+
+
+def registered_reward_ids() -> list[str]:
+    return sorted(_REGISTRY)
+
+
+def _control_cost(action: torch.Tensor, weight: float) -> torch.Tensor:
+    return weight * (action**2).sum(-1)
+
+
+def _in_open_range(x: torch.Tensor, low: float, high: float) -> torch.Tensor:
+    return (x > low) & (x < high)
+
+
+# HalfCheetah-v5: obs = qpos[1:] (8) + qvel (9); obs[8] is the root's x velocity.
+def half_cheetah_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
+    return next_obs[..., 8] - _control_cost(action, 0.1)
+
+
+# Ant-v5: obs = qpos[2:] (13) + qvel (14) + clipped contact forces (78); obs[0] is z, obs[13] x velocity.
+def ant_healthy(next_obs: torch.Tensor) -> torch.Tensor:
+    return torch.isfinite(next_obs).all(-1) & (next_obs[..., 0] >= 0.2) & (next_obs[..., 0] <= 1.0)
+
+
+def ant_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
+    contact_cost = 5e-4 * (next_obs[..., 27:] ** 2).sum(-1)
+    healthy = ant_healthy(next_obs).to(next_obs.dtype)
+    return next_obs[..., 13] + healthy - _control_cost(action, 0.5) - contact_cost
+
+
+def ant_termination(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
+    return ~ant_healthy(next_obs)
+
+
+# Hopper-v5: obs = qpos[1:] (5) + clip(qvel, -10, 10) (6); obs[0] z, obs[1] torso angle, obs[5] x velocity.
+def hopper_healthy(next_obs: torch.Tensor) -> torch.Tensor:
+    state_ok = _in_open_range(next_obs[..., 1:], -100.0, 100.0).all(-1)
+    return state_ok & (next_obs[..., 0] > 0.7) & _in_open_range(next_obs[..., 1], -0.2, 0.2)
+
+
+def hopper_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
+    return next_obs[..., 5] + hopper_healthy(next_obs).to(next_obs.dtype) - _control_cost(action, 1e-3)
+
+
+def hopper_termination(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
+    return ~hopper_healthy(next_obs)
+
+
+# Walker2d-v5: obs = qpos[1:] (8) + clip(qvel, -10, 10) (9); obs[0] z, obs[1] angle, obs[8] x velocity.
+def walker_healthy(next_obs: torch.Tensor) -> torch.Tensor:
+    return _in_open_range(next_obs[..., 0], 0.8, 2.0) & _in_open_range(next_obs[..., 1], -1.0, 1.0)
+
+
+def walker_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
+    return next_obs[..., 8] + walker_healthy(next_obs).to(next_obs.dtype) - _control_cost(action, 1e-3)
+
+
+def walker_termination(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
+    return ~walker_healthy(next_obs)
+
+
+# Pusher-v5: obs = qpos[:7], qvel[:7], tips_arm (3), object (3), goal (3); reward on the post-step state.
+def pusher_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
+    tip, obj, goal = next_obs[..., 14:17], next_obs[..., 17:20], next_obs[..., 20:23]
+    near = torch.linalg.vector_norm(obj - tip, dim=-1)
+    dist = torch.linalg.vector_norm(obj - goal, dim=-1)
+    return -0.5 * near - dist - _control_cost(action, 0.1)
+
+
+# InvertedPendulum-v5: obs = [cart x, pole angle, velocities]; +1 per step until |angle| > 0.2.
+def inverted_pendulum_termination(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
+    return ~torch.isfinite(next_obs).all(-1) | (next_obs[..., 1].abs() > 0.2)
+
+
+def inverted_pendulum_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
+    return (~inverted_pendulum_termination(obs, action, next_obs)).to(next_obs.dtype)
+
+
+# Pendulum-v1: obs = [cos th, sin th, th_dot]; the cost is on the pre-step state and the clipped torque.
+def pendulum_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
+    theta = torch.atan2(obs[..., 1], obs[..., 0])
+    torque = action[..., 0].clamp(-2.0, 2.0)
+    return -(theta**2 + 0.1 * obs[..., 2] ** 2 + 0.001 * torque**2)
+
+
+_VELOCITY_PROXY = "forward reward uses the root's x velocity at the end of the step (qvel[0]) for Gymnasium's mean velocity"
+
+for _env_id, _spec in {
+    "HalfCheetah-v5": RewardSpec(half_cheetah_reward, None, exact=False, note=_VELOCITY_PROXY),
+    "Ant-v5": RewardSpec(ant_reward, ant_termination, exact=False, note=_VELOCITY_PROXY),
+    "Hopper-v5": RewardSpec(hopper_reward, hopper_termination, exact=False, note=_VELOCITY_PROXY + "; qvel clipped at 10"),
+    "Walker2d-v5": RewardSpec(walker_reward, walker_termination, exact=False, note=_VELOCITY_PROXY + "; qvel clipped at 10"),
+    "Pusher-v5": RewardSpec(pusher_reward),
+    "InvertedPendulum-v5": RewardSpec(inverted_pendulum_reward, inverted_pendulum_termination),
+    "Pendulum-v1": RewardSpec(pendulum_reward),
+}.items():
+    register_reward(_env_id, _spec)
