@@ -4,6 +4,7 @@ Importing it registers the project's Gymnasium environments.
 """
 
 import regmpc_envs
+
 from regmpc.policies import MlpPolicy, MPCPolicy
 from regmpc.regmpc import RegularizedMPC, __version__
 

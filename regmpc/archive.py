@@ -36,7 +36,10 @@ def check_agent_archive(path: str | pathlib.Path, algorithm: str) -> None:
             if broken is not None:
                 raise ValueError(f"{candidate} is corrupted (entry {broken!r} fails its checksum); save the agent again.")
             if "data" not in archive.namelist():
-                raise ValueError(f"{candidate} is a zip file but not a Stable-Baselines3 archive (no 'data' entry).")
+                raise ValueError(
+                    f"{candidate} is not a {algorithm} archive: it has no 'data' entry "
+                    "(truncated, or a zip of something else)."
+                )
             data = json.loads(archive.read("data"))
     except zipfile.BadZipFile as error:
         raise ValueError(

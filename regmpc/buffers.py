@@ -48,14 +48,21 @@ class EpisodeReplayBuffer(ReplayBuffer):
         if len(order) < window:
             return torch.zeros((0, window, self.obs_shape[0] + self.action_dim))
         pairs = np.concatenate(
-            [self.observations[order].reshape(len(order), self.n_envs, -1), self.actions[order].reshape(len(order), self.n_envs, -1)],
+            [
+                self.observations[order].reshape(len(order), self.n_envs, -1),
+                self.actions[order].reshape(len(order), self.n_envs, -1),
+            ],
             axis=-1,
         )
         ends = self.dones[order].reshape(len(order), self.n_envs).astype(bool)
         chunks = []
         for env in range(self.n_envs):
             # A window starting at i is valid when none of steps i .. i + w - 2 ends an episode.
-            crossing = sliding_window_view(ends[:, env], window)[:, :-1].any(axis=1) if window > 1 else np.zeros(len(order) - window + 1, bool)
+            crossing = (
+                sliding_window_view(ends[:, env], window)[:, :-1].any(axis=1)
+                if window > 1
+                else np.zeros(len(order) - window + 1, bool)
+            )
             starts = np.flatnonzero(~crossing)
             chunks.append(sliding_window_view(pairs[:, env], window, axis=0)[starts].swapaxes(1, 2))
         return torch.as_tensor(np.concatenate(chunks), dtype=torch.float32)

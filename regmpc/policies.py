@@ -10,7 +10,7 @@ import numpy as np
 import torch
 from gymnasium import spaces
 from stable_baselines3.common.policies import BasePolicy
-from stable_baselines3.common.type_aliases import Schedule
+from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
 
 from regmpc.buffers import EpisodeReplayBuffer
@@ -196,7 +196,9 @@ class MPCPolicy(BasePolicy):
         )
         return plan, info
 
-    def initial_plans(self, state: tuple[np.ndarray, ...] | None, episode_start: np.ndarray | None, n_obs: int) -> torch.Tensor:
+    def initial_plans(
+        self, state: tuple[np.ndarray, ...] | None, episode_start: np.ndarray | None, n_obs: int
+    ) -> torch.Tensor:
         """Warm starts (n_obs, H, A) from ``predict``'s state; zeros where there is none or an episode starts."""
         shape = (n_obs, self.horizon, self.act_dim)
         if state is None:
@@ -225,6 +227,7 @@ class MPCPolicy(BasePolicy):
         """
         self.set_training_mode(False)
         obs_tensor, vectorized = self.obs_to_tensor(observation)
+        assert isinstance(obs_tensor, torch.Tensor), "MPCPolicy supports Box observations only"
         obs_tensor = obs_tensor.float().reshape(-1, self.obs_dim)
         initial = self.initial_plans(state, episode_start, obs_tensor.shape[0])
         with torch.no_grad():
@@ -239,7 +242,8 @@ class MPCPolicy(BasePolicy):
             actions = actions.squeeze(axis=0)
         return actions, (shifted.cpu().numpy(),)
 
-    def _predict(self, observation: torch.Tensor, deterministic: bool = False) -> torch.Tensor:
+    def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> torch.Tensor:
+        assert isinstance(observation, torch.Tensor), "MPCPolicy supports Box observations only"
         initial = torch.zeros((observation.shape[0], self.horizon, self.act_dim), device=self.device)
         plan, _ = self.plan(observation.float().reshape(-1, self.obs_dim), initial)
         return plan[:, 0]

@@ -112,8 +112,9 @@ class RegularizedMPC(OffPolicyAlgorithm):
         device: torch.device | str = "auto",
         _init_setup_model: bool = True,
     ) -> None:
-        if isinstance(policy, str) and policy not in self.policy_aliases and env is None:
-            policy, env = "MlpPolicy", policy
+        is_policy = policy in self.policy_aliases if isinstance(policy, str) else isinstance(policy, type)
+        if env is None and not is_policy:
+            policy, env = "MlpPolicy", policy  # RegularizedMPC("HalfCheetah-v5") or RegularizedMPC(env)
         if env is None and _init_setup_model:
             raise ValueError("RegularizedMPC needs an environment: an id such as 'Pendulum-v1', a gymnasium.Env or a VecEnv.")
         super().__init__(
@@ -264,7 +265,9 @@ class RegularizedMPC(OffPolicyAlgorithm):
         """
         if self.replay_buffer is None:
             self.replay_buffer = self._make_replay_buffer()
-        total_timesteps, callback = self._setup_learn(total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar)
+        total_timesteps, callback = self._setup_learn(
+            total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar
+        )
         callback.on_training_start(locals(), globals())
         assert self.env is not None
         while self.num_timesteps < total_timesteps:

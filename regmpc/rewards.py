@@ -7,7 +7,8 @@ units, and returns rewards (...,) or terminated flags (...,) as torch tensors.
 Where Gymnasium's reward uses something the observation does not hold, the function uses an
 observable proxy, documented in ``RewardSpec.note`` and bounded by the tests:
 the MuJoCo locomotion tasks reward ``(x_after - x_before) / dt``, and x is not observed, so the
-root's x velocity at the end of the step (``qvel[0]``, part of the observation) stands in.
+mean of the root's x velocity (``qvel[0]``, part of the observation) before and after the step
+stands in: the trapezoid rule for the displacement over the step's sub-steps.
 """
 
 from __future__ import annotations
@@ -50,13 +51,17 @@ def _control_cost(action: torch.Tensor, weight: float) -> torch.Tensor:
     return weight * (action**2).sum(-1)
 
 
+def _mean_velocity(obs: torch.Tensor, next_obs: torch.Tensor, index: int) -> torch.Tensor:
+    return 0.5 * (obs[..., index] + next_obs[..., index])
+
+
 def _in_open_range(x: torch.Tensor, low: float, high: float) -> torch.Tensor:
     return (x > low) & (x < high)
 
 
 # HalfCheetah-v5: obs = qpos[1:] (8) + qvel (9); obs[8] is the root's x velocity.
 def half_cheetah_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
-    return next_obs[..., 8] - _control_cost(action, 0.1)
+    return _mean_velocity(obs, next_obs, 8) - _control_cost(action, 0.1)
 
 
 # Ant-v5: obs = qpos[2:] (13) + qvel (14) + clipped contact forces (78); obs[0] is z, obs[13] x velocity.
@@ -67,7 +72,7 @@ def ant_healthy(next_obs: torch.Tensor) -> torch.Tensor:
 def ant_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
     contact_cost = 5e-4 * (next_obs[..., 27:] ** 2).sum(-1)
     healthy = ant_healthy(next_obs).to(next_obs.dtype)
-    return next_obs[..., 13] + healthy - _control_cost(action, 0.5) - contact_cost
+    return _mean_velocity(obs, next_obs, 13) + healthy - _control_cost(action, 0.5) - contact_cost
 
 
 def ant_termination(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
@@ -81,7 +86,7 @@ def hopper_healthy(next_obs: torch.Tensor) -> torch.Tensor:
 
 
 def hopper_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
-    return next_obs[..., 5] + hopper_healthy(next_obs).to(next_obs.dtype) - _control_cost(action, 1e-3)
+    return _mean_velocity(obs, next_obs, 5) + hopper_healthy(next_obs).to(next_obs.dtype) - _control_cost(action, 1e-3)
 
 
 def hopper_termination(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
@@ -94,7 +99,7 @@ def walker_healthy(next_obs: torch.Tensor) -> torch.Tensor:
 
 
 def walker_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
-    return next_obs[..., 8] + walker_healthy(next_obs).to(next_obs.dtype) - _control_cost(action, 1e-3)
+    return _mean_velocity(obs, next_obs, 8) + walker_healthy(next_obs).to(next_obs.dtype) - _control_cost(action, 1e-3)
 
 
 def walker_termination(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
@@ -125,7 +130,7 @@ def pendulum_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Ten
     return -(theta**2 + 0.1 * obs[..., 2] ** 2 + 0.001 * torque**2)
 
 
-_VELOCITY_PROXY = "forward reward uses the root's x velocity at the end of the step (qvel[0]) for Gymnasium's mean velocity"
+_VELOCITY_PROXY = "forward reward: mean of the root's x velocity (qvel[0]) before and after the step, for x displacement / dt"
 
 for _env_id, _spec in {
     "HalfCheetah-v5": RewardSpec(half_cheetah_reward, None, exact=False, note=_VELOCITY_PROXY),

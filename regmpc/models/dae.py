@@ -55,13 +55,7 @@ class DenoisingAutoencoder(WindowRegularizer):
         return ((denoised - windows) ** 2).sum(-1)
 
     def _fit_normalized(
-        self,
-        windows: torch.Tensor,
-        epochs: int = 100,
-        batch_size: int = 256,
-        learning_rate: float = 1e-3,
-        progress: bool = False,
-        generator: torch.Generator | None = None,
+        self, windows: torch.Tensor, epochs: int, batch_size: int, learning_rate: float, progress: bool
     ) -> dict[str, float]:
         started = time.perf_counter()
         optimizer = torch.optim.Adam(self.net.parameters(), lr=learning_rate)
@@ -75,9 +69,9 @@ class DenoisingAutoencoder(WindowRegularizer):
             optimizer.step()
             return loss.item()
 
-        indices = member_indices(len(windows), 1, False, generator)
+        indices = member_indices(len(windows), 1, False, None)
         with torch.enable_grad():
-            loss = run_epochs(step, indices, epochs, batch_size, "dae", progress, generator)
+            loss = run_epochs(step, indices, epochs, batch_size, "dae", progress)
         return {"loss": loss, "seconds": time.perf_counter() - started}
 
     def flops_per_window(self) -> int:

@@ -134,8 +134,11 @@ class ProbabilisticDynamics(nn.Module):
 
         with torch.enable_grad():
             nll = run_epochs(step, indices, epochs, batch_size, "dynamics", progress, generator)
-        return {"nll": nll, "val_mse": self.validation_mse(inputs[val_rows], normalized_targets[val_rows]),
-                "seconds": time.perf_counter() - started}
+        return {
+            "nll": nll,
+            "val_mse": self.validation_mse(inputs[val_rows], normalized_targets[val_rows]),
+            "seconds": time.perf_counter() - started,
+        }
 
     @torch.no_grad()
     def validation_mse(self, inputs: torch.Tensor, normalized_targets: torch.Tensor) -> float:

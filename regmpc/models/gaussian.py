@@ -26,7 +26,9 @@ class GaussianDensity(WindowRegularizer):
         self.register_buffer("log_var", torch.zeros(self.window_dim))
 
     @torch.no_grad()
-    def _fit_normalized(self, windows: torch.Tensor, **_: object) -> dict[str, float]:
+    def _fit_normalized(
+        self, windows: torch.Tensor, epochs: int, batch_size: int, learning_rate: float, progress: bool
+    ) -> dict[str, float]:
         self.window_mean.copy_(windows.mean(0))
         self.log_var.copy_(torch.log(windows.var(0, unbiased=False).clamp_min(self.min_var)))
         return {"loss": float(self._window_penalty(windows).mean())}

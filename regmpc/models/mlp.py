@@ -6,6 +6,7 @@ batched matrix product per layer, and a single network is the same code with one
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 
@@ -36,7 +37,7 @@ class BatchedMLP(nn.Module):
         self.n_members = n_members
         self.weights = nn.ParameterList()
         self.biases = nn.ParameterList()
-        for fan_in, fan_out in zip(sizes[:-1], sizes[1:]):
+        for fan_in, fan_out in itertools.pairwise(sizes):
             # Truncated-normal init scaled by fan-in, as PETS does for its probabilistic networks.
             weight = torch.empty(n_members, fan_in, fan_out)
             nn.init.trunc_normal_(weight, std=1.0 / (2.0 * math.sqrt(fan_in)))

@@ -33,15 +33,25 @@ class WindowRegularizer(nn.Module):
     def window_dim(self) -> int:
         return self.window * self.pair_dim
 
-    def fit(self, windows: torch.Tensor, **kwargs) -> dict[str, float]:
+    def fit(
+        self,
+        windows: torch.Tensor,
+        epochs: int = 100,
+        batch_size: int = 256,
+        learning_rate: float = 1e-3,
+        progress: bool = False,
+    ) -> dict[str, float]:
         """Fit on replay windows (N, w, O + A) in environment units (actions scaled).
+
+        The training settings apply to learned regularisers (the DAE); closed-form ones ignore them.
 
         :return: training metrics, at least ``loss``.
         """
         if windows.dim() != 3 or windows.shape[1:] != (self.window, self.pair_dim):
             raise ValueError(f"Expected windows of shape (N, {self.window}, {self.pair_dim}), got {tuple(windows.shape)}.")
         self.normalizer.fit(windows.reshape(-1, self.pair_dim))
-        return self._fit_normalized(self.normalizer.normalize(windows).reshape(len(windows), self.window_dim), **kwargs)
+        normalized = self.normalizer.normalize(windows).reshape(len(windows), self.window_dim)
+        return self._fit_normalized(normalized, epochs, batch_size, learning_rate, progress)
 
     def penalty(self, obs_seq: torch.Tensor, act_seq: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
         """Summed penalty over every window of a trajectory.
@@ -63,7 +73,9 @@ class WindowRegularizer(nn.Module):
             per_window = per_window * mask[..., self.window - 1 :]
         return per_window.sum(-1)
 
-    def _fit_normalized(self, windows: torch.Tensor, **kwargs) -> dict[str, float]:
+    def _fit_normalized(
+        self, windows: torch.Tensor, epochs: int, batch_size: int, learning_rate: float, progress: bool
+    ) -> dict[str, float]:
         raise NotImplementedError
 
     def _window_penalty(self, windows: torch.Tensor) -> torch.Tensor:

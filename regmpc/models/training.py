@@ -41,7 +41,9 @@ def run_epochs(
     return last_epoch_loss
 
 
-def split_validation(n_samples: int, val_fraction: float, generator: torch.Generator | None) -> tuple[torch.Tensor, torch.Tensor]:
+def split_validation(
+    n_samples: int, val_fraction: float, generator: torch.Generator | None
+) -> tuple[torch.Tensor, torch.Tensor]:
     """Random (train, validation) row indices; no validation rows when there are fewer than 10 samples."""
     order = torch.randperm(n_samples, generator=generator)
     n_val = int(n_samples * val_fraction) if n_samples >= 10 else 0

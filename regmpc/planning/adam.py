@@ -54,7 +54,9 @@ class AdamPlanner(Planner):
         if self.cem_init_iterations > 0:
             start, _ = self.cem.plan(objective, initial_plan, low, high)
         n_problems = start.shape[0]
-        candidates = low + (high - low) * torch.rand((n_problems, self.n_restarts, *start.shape[1:]), dtype=start.dtype, device=start.device)
+        candidates = low + (high - low) * torch.rand(
+            (n_problems, self.n_restarts, *start.shape[1:]), dtype=start.dtype, device=start.device
+        )
         candidates[:, 0] = start
         best_plan = start.clone()
         best_return = torch.full((n_problems,), -torch.inf, dtype=start.dtype, device=start.device)

@@ -1,0 +1,9 @@
+import pytest
+import torch
+
+
+@pytest.fixture(autouse=True)
+def _seeded_and_two_threads():
+    torch.manual_seed(0)
+    torch.set_num_threads(2)
+    yield

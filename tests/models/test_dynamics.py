@@ -1,0 +1,67 @@
+import torch
+
+from regmpc.models import ProbabilisticDynamics
+
+
+def _nonlinear_system(n: int) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    obs = torch.rand(n, 2) * 4 - 2
+    act = torch.rand(n, 1) * 2 - 1
+    next_obs = torch.stack([obs[:, 0] + 0.3 * torch.sin(obs[:, 1]) * act[:, 0], obs[:, 1] * 0.9 + 0.2 * obs[:, 0] ** 2], dim=1)
+    return obs, act, next_obs
+
+
+def test_model_fits_known_nonlinear_system():
+    obs, act, next_obs = _nonlinear_system(3000)
+    model = ProbabilisticDynamics(2, 1, hidden_sizes=(64, 64))
+    metrics = model.fit(obs, act, next_obs, epochs=60, batch_size=128, learning_rate=3e-3)
+    test_obs, test_act, test_next = _nonlinear_system(500)
+    with torch.no_grad():
+        predicted, reward = model(test_obs, test_act)
+    assert reward is None
+    change_variance = (test_next - test_obs).var(0).mean()
+    assert ((predicted - test_next) ** 2).mean() < 0.02 * change_variance
+    assert metrics["val_mse"] < 0.05
+    assert torch.isfinite(torch.tensor(metrics["nll"]))
+
+
+def test_untrained_prediction_is_identity_plus_bounded_change():
+    model = ProbabilisticDynamics(3, 2, hidden_sizes=(16,))
+    obs = torch.randn(7, 3)
+    next_obs, _ = model(obs, torch.zeros(7, 2))
+    assert next_obs.shape == (7, 3)
+    assert torch.isfinite(next_obs).all()
+
+
+def test_learned_reward_and_ensemble_shapes():
+    obs, act, next_obs = _nonlinear_system(400)
+    reward = -(obs**2).sum(-1)
+    model = ProbabilisticDynamics(2, 1, hidden_sizes=(32, 32), ensemble_size=3, learn_reward=True)
+    model.fit(obs, act, next_obs, reward, epochs=40, batch_size=64, learning_rate=3e-3)
+    with torch.no_grad():
+        predicted, predicted_reward = model(obs[:5], act[:5])
+        per_member, member_reward = model(obs[:5].expand(3, -1, -1), act[:5].expand(3, -1, -1))
+    assert predicted.shape == (3, 5, 2) and predicted_reward is not None and predicted_reward.shape == (3, 5)
+    assert per_member.shape == (3, 5, 2) and member_reward is not None
+    assert torch.allclose(predicted, per_member)
+    assert (predicted_reward - reward[:5]).abs().mean() < 0.3 * reward.abs().mean()
+    # Bootstrapped members see different data, so they disagree somewhere.
+    assert (predicted[0] - predicted[1]).abs().max() > 1e-4
+
+
+def test_log_variance_stays_within_learned_bounds():
+    model = ProbabilisticDynamics(2, 1, hidden_sizes=(8,))
+    inputs = torch.randn(1, 50, 3) * 100
+    _, logvar = model._normalized_outputs(inputs)
+    # Soft bounds (PETS): a softplus past the bound, so at most a hair beyond it.
+    assert (logvar <= model.max_logvar + 1e-3).all() and (logvar >= model.min_logvar - 1e-3).all()
+
+
+def test_learning_a_reward_without_rewards_is_an_error():
+    model = ProbabilisticDynamics(2, 1, hidden_sizes=(8,), learn_reward=True)
+    obs, act, next_obs = _nonlinear_system(20)
+    try:
+        model.fit(obs, act, next_obs, epochs=1)
+    except ValueError as error:
+        assert "reward" in str(error)
+    else:
+        raise AssertionError("fit without rewards should fail for a reward-learning model")

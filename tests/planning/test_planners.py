@@ -1,0 +1,113 @@
+import logging
+
+import pytest
+import torch
+
+from regmpc.models import DenoisingAutoencoder, GaussianDensity
+from regmpc.planning import AdamPlanner, CEMPlanner, TrajectoryObjective
+
+LOW, HIGH = -torch.ones(1), torch.ones(1)
+
+
+def integrator(obs, action):
+    return obs + action, None
+
+
+def reach_two(obs, action, next_obs):
+    return -((next_obs[:, 0] - 2.0) ** 2)
+
+
+def _planners():
+    return {
+        "cem": CEMPlanner(population_size=400, n_elites=40, iterations=15),
+        "adam": AdamPlanner(learning_rate=0.1, iterations=150, n_restarts=4),
+        "adam+cem": AdamPlanner(learning_rate=0.1, iterations=100, n_restarts=2, cem_init_iterations=3),
+    }
+
+
+@pytest.mark.parametrize("name", list(_planners()))
+def test_planner_finds_known_optimum_and_respects_bounds(name):
+    # x' = x + a from x = 0, reward -(x' - 2)^2, |a| <= 1: the optimum is a = (1, 1, 0, 0, 0).
+    objective = TrajectoryObjective(torch.zeros(3, 1), integrator, reach_two)
+    plan, info = _planners()[name].plan(objective, torch.zeros(3, 5, 1), LOW, HIGH)
+    assert plan.shape == (3, 5, 1)
+    assert (plan >= -1).all() and (plan <= 1).all()
+    returns, info_at_plan = objective(plan.unsqueeze(1))
+    assert (returns > -1.0 - 0.05).all()  # the optimum's return is -1
+    assert (plan[:, 0, 0] > 0.95).all()  # the first step must push against the bound
+    assert (info_at_plan["observations"][:, 0, 2:, 0] - 2.0).abs().max() < 0.25
+    assert not info["failed"].any()
+
+
+@pytest.mark.parametrize("name", ["cem", "adam"])
+@pytest.mark.parametrize("regularizer_class", [DenoisingAutoencoder, GaussianDensity])
+def test_regularised_optimum_moves_toward_the_data(name, regularizer_class):
+    # The data only ever saw small actions around x = 0; the reward wants large ones.
+    kwargs = {"hidden_sizes": (32, 32), "noise_std": 0.3} if regularizer_class is DenoisingAutoencoder else {}
+    regularizer = regularizer_class(1, 1, window=1, **kwargs)
+    data = torch.cat([0.3 * torch.randn(3000, 1, 1), 0.1 * torch.randn(3000, 1, 1)], dim=-1)
+    regularizer.fit(data, **({"epochs": 30, "batch_size": 128, "learning_rate": 3e-3} if kwargs else {}))
+
+    def plan_with(weight):
+        objective = TrajectoryObjective(torch.zeros(2, 1), integrator, reach_two, regularizer=regularizer, reg_weight=weight)
+        torch.manual_seed(0)
+        plan, _ = _planners()[name].plan(objective, torch.zeros(2, 3, 1), LOW, HIGH)
+        return plan
+
+    free, regularised = plan_with(0.0), plan_with(5.0)
+    assert regularised.abs().mean() < 0.6 * free.abs().mean()
+
+
+@pytest.mark.parametrize("name", ["cem", "adam"])
+def test_non_finite_candidates_are_discarded(name):
+    def objective(actions):
+        returns = -((actions - 0.5) ** 2).sum((-1, -2))
+        return torch.where(actions[..., 0, 0] > 0.8, torch.full_like(returns, float("nan")), returns), {}
+
+    plan, info = _planners()[name].plan(objective, torch.zeros(2, 4, 1), LOW, HIGH)
+    assert torch.isfinite(plan).all()
+    assert (plan - 0.5).abs().max() < 0.1
+    assert not info["failed"].any()
+
+
+@pytest.mark.parametrize("name", ["cem", "adam"])
+def test_all_non_finite_falls_back_to_the_initial_plan(name, caplog):
+    def objective(actions):
+        return actions.sum((-1, -2)) * float("nan"), {}
+
+    initial = torch.rand(2, 4, 1) * 2 - 1
+    with caplog.at_level(logging.WARNING, logger="regmpc"):
+        plan, info = _planners()[name].plan(objective, initial, LOW, HIGH)
+    assert torch.equal(plan, initial)
+    assert info["failed"].all()
+    assert "previous plan" in caplog.text
+
+
+def test_imagined_termination_stops_rewards():
+    def alive_bonus(obs, action, next_obs):
+        return torch.ones(obs.shape[0])
+
+    def above_one(obs, action, next_obs):
+        return next_obs[:, 0] > 1.0
+
+    objective = TrajectoryObjective(torch.zeros(1, 1), integrator, alive_bonus, above_one)
+    actions = torch.full((1, 1, 5, 1), 0.4)  # x = 0.4, 0.8, 1.2 (terminates on the third step)
+    returns, info = objective(actions)
+    assert returns.item() == pytest.approx(3.0)
+    assert info["rewards"][0, 0].tolist() == [1.0, 1.0, 1.0, 0.0, 0.0]
+
+
+def test_objective_uses_env_units_for_the_reward():
+    def control_cost(obs, action, next_obs):
+        return -action[:, 0]
+
+    objective = TrajectoryObjective(torch.zeros(1, 1), integrator, control_cost, unscale_action=lambda a: 10 * a)
+    returns, _ = objective(torch.full((1, 1, 2, 1), 0.5))
+    assert returns.item() == pytest.approx(-10.0)
+
+
+def test_bad_planner_settings_are_rejected():
+    with pytest.raises(ValueError, match="n_elites"):
+        CEMPlanner(population_size=10, n_elites=20)
+    with pytest.raises(ValueError, match="planner_lr"):
+        AdamPlanner(learning_rate=0.0)

@@ -1,0 +1,54 @@
+"""The registered reward functions against the environments' own rewards on real transitions."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+import regmpc  # noqa: F401  (registers the project's environments)
+from regmpc.rewards import get_reward_spec, registered_reward_ids
+
+# Proxies (velocity from observations, see regmpc.rewards): the mean absolute error allowed, as a
+# fraction of the reward's standard deviation on random actions (measured: 0.23, 0.06, 0.003, 0.013).
+PROXY_TOLERANCE = {"HalfCheetah-v5": 0.3, "Ant-v5": 0.1, "Hopper-v5": 0.02, "Walker2d-v5": 0.03}
+GYMNASIUM_TASKS = ["HalfCheetah-v5", "Ant-v5", "Hopper-v5", "Walker2d-v5", "Pusher-v5", "InvertedPendulum-v5", "Pendulum-v1"]
+
+
+def rollout(env_id: str, steps: int, seed: int = 0):
+    env = gym.make(env_id)
+    env.action_space.seed(seed)
+    obs, _ = env.reset(seed=seed)
+    rows = []
+    for _ in range(steps):
+        action = env.action_space.sample()
+        next_obs, reward, terminated, truncated, _ = env.step(action)
+        rows.append((obs, action, next_obs, reward, terminated))
+        obs = next_obs
+        if terminated or truncated:
+            obs, _ = env.reset()
+    env.close()
+    as_tensor = lambda i, dtype=torch.float64: torch.as_tensor(np.array([row[i] for row in rows]), dtype=dtype)  # noqa: E731
+    return as_tensor(0), as_tensor(1), as_tensor(2), as_tensor(3), as_tensor(4, torch.bool)
+
+
+def test_every_listed_task_has_a_reward():
+    assert set(GYMNASIUM_TASKS) <= set(registered_reward_ids())
+
+
+@pytest.mark.parametrize("env_id", GYMNASIUM_TASKS)
+def test_reward_matches_environment(env_id):
+    spec = get_reward_spec(env_id)
+    assert spec is not None
+    obs, action, next_obs, reward, terminated = rollout(env_id, 300)
+    predicted = spec.reward_fn(obs, action, next_obs)
+    if spec.exact:
+        torch.testing.assert_close(predicted, reward, atol=1e-5, rtol=1e-5)
+    else:
+        assert spec.note, "a proxy reward must say what it approximates"
+        error = (predicted - reward).abs().mean() / reward.std()
+        assert error < PROXY_TOLERANCE[env_id], f"{env_id}: error {error:.3f} of the reward's std"
+        assert torch.corrcoef(torch.stack([predicted, reward]))[0, 1] > 0.95
+    if spec.termination_fn is not None:
+        assert torch.equal(spec.termination_fn(obs, action, next_obs), terminated)
+    else:
+        assert not terminated.any()
