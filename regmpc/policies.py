@@ -166,7 +166,7 @@ class MPCPolicy(BasePolicy):
         """The regularised objective over scaled action sequences from ``start_obs`` (B, O)."""
         return TrajectoryObjective(
             start_obs,
-            self.dynamics,
+            self.dynamics.mean_step(),
             self.reward_fn,
             self.termination_fn,
             self.regularizer,

@@ -7,7 +7,7 @@ members are evaluated in one batched product per layer.
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import torch
 import torch.nn.functional as F
@@ -79,6 +79,47 @@ class ProbabilisticDynamics(nn.Module):
         next_obs = obs + change[..., : self.obs_dim]
         reward = change[..., self.obs_dim] if self.learn_reward else None
         return next_obs, reward
+
+    @torch.no_grad()
+    def mean_step(self) -> Callable[[torch.Tensor, torch.Tensor], tuple[torch.Tensor, torch.Tensor | None]]:
+        """The planner's step function: :meth:`forward`'s mean prediction, made cheaper for the hot loop.
+
+        The normalisers are folded into the first and last layers (computed once here, detached
+        from the parameters), the first layer is split so observation and action need no
+        concatenation, the log-variance head is skipped, and a single network uses plain 2-D
+        matrix products. Rebuild it after every fit.
+        """
+        weights = [w.detach() for w in self.net.weights]
+        biases = [b.detach() for b in self.net.biases]
+        in_mean, in_std = self.input_normalizer.mean, self.input_normalizer.std
+        first = weights[0] / in_std[None, :, None]
+        first_bias = biases[0] - (in_mean / in_std).view(1, 1, -1) @ weights[0]
+        last = weights[-1][..., : self.out_dim] * self.target_normalizer.std
+        last_bias = biases[-1][..., : self.out_dim] * self.target_normalizer.std + self.target_normalizer.mean
+        layers = [(w, b) for w, b in zip(weights[1:-1], biases[1:-1])]
+        if self.ensemble_size == 1:  # 2-D products are faster than batched ones of one member
+            first, first_bias, last, last_bias = first[0], first_bias[0], last[0], last_bias[0]
+            layers = [(w[0], b[0]) for w, b in layers]
+        obs_weight, act_weight = first[..., : self.obs_dim, :], first[..., self.obs_dim :, :]
+        activation = self.net.activation
+        obs_dim, learn_reward, ensemble_size = self.obs_dim, self.learn_reward, self.ensemble_size
+
+        def step(obs: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
+            if ensemble_size > 1 and obs.dim() == 2:
+                obs, action = obs.expand(ensemble_size, -1, -1), action.expand(ensemble_size, -1, -1)
+            hidden = obs @ obs_weight
+            hidden += action @ act_weight
+            hidden += first_bias
+            hidden = activation(hidden)
+            for weight, bias in layers:
+                hidden = hidden @ weight
+                hidden += bias
+                hidden = activation(hidden)
+            change = hidden @ last
+            change += last_bias
+            return obs + change[..., :obs_dim], change[..., obs_dim] if learn_reward else None
+
+        return step
 
     def flops_per_prediction(self) -> int:
         """Matrix-product FLOPs of one member predicting one transition."""

@@ -65,3 +65,28 @@ def test_learning_a_reward_without_rewards_is_an_error():
         assert "reward" in str(error)
     else:
         raise AssertionError("fit without rewards should fail for a reward-learning model")
+
+
+def test_planning_step_equals_the_mean_prediction():
+    obs, act, next_obs = _nonlinear_system(300)
+    for ensemble_size, learn_reward in ((1, False), (1, True), (3, True)):
+        model = ProbabilisticDynamics(2, 1, hidden_sizes=(16, 16), ensemble_size=ensemble_size, learn_reward=learn_reward)
+        model.fit(obs * 3 + 1, act, next_obs * 3 + 1, -(obs**2).sum(-1), epochs=2, batch_size=64)
+        step = model.mean_step()
+        with torch.no_grad():
+            expected, expected_reward = model(obs[:20] * 3 + 1, act[:20])
+            actual, actual_reward = step(obs[:20] * 3 + 1, act[:20])
+        torch.testing.assert_close(actual, expected, rtol=1e-4, atol=1e-4)
+        if learn_reward:
+            torch.testing.assert_close(actual_reward, expected_reward, rtol=1e-4, atol=1e-4)
+        else:
+            assert actual_reward is None
+
+
+def test_planning_step_passes_gradients_to_actions_only():
+    model = ProbabilisticDynamics(2, 1, hidden_sizes=(8,))
+    action = torch.zeros(4, 1, requires_grad=True)
+    next_obs, _ = model.mean_step()(torch.ones(4, 2), action)
+    (gradient,) = torch.autograd.grad(next_obs.sum(), action)
+    assert gradient.abs().sum() > 0
+    assert all(p.grad is None for p in model.parameters())

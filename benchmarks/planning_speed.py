@@ -1,0 +1,113 @@
+"""Planning speed on the HalfCheetah-v5 sized model, against this machine's matmul throughput.
+
+    python benchmarks/planning_speed.py [--threads 2] [--repeats 10]
+
+For CEM (population 500, 50 elites, horizon 30, 5 iterations) and Adam (10 iterations, horizon
+30, 5 restarts), with and without the DAE, it reports ms per planning step (one call of
+``MPCPolicy.plan`` for one observation). In the same run it times the bare matrix products the
+planner's model evaluations consist of (the same shapes, the same count, nothing else) and prints
+the fraction of that throughput the planner reaches: 1.0 would mean planning costs no more than
+its matrix products.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import time
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from regmpc import RegularizedMPC
+
+SETTINGS = {
+    "cem": dict(planner="cem", population_size=500, n_elites=50, planner_iterations=5, horizon=30),
+    "adam": dict(planner="adam", planner_iterations=10, n_restarts=5, horizon=30),
+}
+
+
+def time_call(function, repeats: int) -> float:
+    function()  # warm-up
+    started = time.perf_counter()
+    for _ in range(repeats):
+        function()
+    return (time.perf_counter() - started) / repeats
+
+
+def matmul_chain(weights: list[torch.Tensor], rows: int, steps: int, backward: bool) -> float:
+    """Seconds for ``steps`` passes of (1, rows, in) through the given weight shapes, matmuls only."""
+    inputs = [torch.randn(1, rows, w.shape[1]) for w in weights]
+    outputs = [torch.empty(1, rows, w.shape[2]) for w in weights]
+    grads = [torch.randn(1, rows, w.shape[2]) for w in weights]
+    grad_inputs = [torch.empty(1, rows, w.shape[1]) for w in weights]
+
+    def run() -> None:
+        for _ in range(steps):
+            for x, w, out in zip(inputs, weights, outputs):
+                torch.bmm(x, w, out=out)
+            if backward:  # gradient w.r.t. the inputs only, as planning back-propagates to actions
+                for g, w, out in zip(grads, weights, grad_inputs):
+                    torch.bmm(g, w.transpose(1, 2), out=out)
+
+    return time_call(run, 3)
+
+
+def random_transitions(env: gym.Env, steps: int) -> dict[str, torch.Tensor]:
+    """Random-action HalfCheetah data, so the timed model has realistic weights and normalisers."""
+    rows: dict[str, list] = {"observations": [], "actions": [], "next_observations": []}
+    obs, _ = env.reset(seed=0)
+    env.action_space.seed(0)
+    for _ in range(steps):
+        action = env.action_space.sample()
+        next_obs, _, terminated, truncated, _ = env.step(action)
+        for key, value in zip(rows, (obs, action, next_obs)):
+            rows[key].append(value)
+        obs = env.reset()[0] if terminated or truncated else next_obs
+    return {key: torch.as_tensor(np.array(values), dtype=torch.float32) for key, values in rows.items()}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--repeats", type=int, default=10)
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    env = gym.make("HalfCheetah-v5")
+    obs = torch.as_tensor(env.reset(seed=0)[0], dtype=torch.float32).unsqueeze(0)
+    data = random_transitions(env, 2000)
+    print(f"torch {torch.__version__}, {args.threads} threads, {platform.processor() or platform.machine()}")
+    print(f"{'planner':<8} {'regulariser':<11} {'ms/step':>9} {'matmul ms':>10} {'fraction':>9} {'GFLOP/s':>8}")
+    for name, settings in SETTINGS.items():
+        for regularizer in ("none", "dae"):
+            agent = RegularizedMPC(env, regularizer=regularizer, reg_weight=1.0, seed=0, **settings)
+            policy = agent.policy
+            # HalfCheetah actions already span [-1, 1], so the env's actions are the scaled ones.
+            policy.dynamics.fit(data["observations"], data["actions"], data["next_observations"], epochs=5)
+            if policy.regularizer is not None:
+                pairs = torch.cat([data["observations"], data["actions"]], dim=-1).unsqueeze(1)
+                policy.regularizer.fit(pairs, epochs=5)
+            horizon = settings["horizon"]
+            if name == "cem":
+                rows, passes, backward = settings["population_size"], settings["planner_iterations"], False
+            else:
+                rows, passes, backward = settings["n_restarts"], settings["planner_iterations"] + 1, True
+            initial = torch.zeros(1, horizon, policy.act_dim)
+            planner_seconds = time_call(lambda: policy.plan(obs, initial), args.repeats)
+            weights = [w.detach() for w in policy.dynamics.net.weights]
+            flops = policy.dynamics.flops_per_prediction()
+            if policy.regularizer is not None:
+                weights += [w.detach() for w in policy.regularizer.net.weights]  # type: ignore[union-attr]
+                flops += policy.regularizer.flops_per_window()  # type: ignore[union-attr]
+            steps = horizon * passes
+            total_flops = flops * rows * steps * (2 if backward else 1)
+            matmul_seconds = matmul_chain(weights, rows, steps, backward)
+            print(
+                f"{name:<8} {regularizer:<11} {1000 * planner_seconds:9.1f} {1000 * matmul_seconds:10.1f} "
+                f"{matmul_seconds / planner_seconds:9.2f} {total_flops / planner_seconds / 1e9:8.1f}"
+            )
+
+
+if __name__ == "__main__":
+    main()
