@@ -1,13 +1,14 @@
 """Planning speed on the HalfCheetah-v5 sized model, against this machine's matmul throughput.
 
-    python benchmarks/planning_speed.py [--threads 2] [--repeats 10]
+    python benchmarks/planning_speed.py [--threads 2] [--repeats 5] [--rounds 5]
 
 For CEM (population 500, 50 elites, horizon 30, 5 iterations) and Adam (10 iterations, horizon
 30, 5 restarts), with and without the DAE, it reports ms per planning step (one call of
 ``MPCPolicy.plan`` for one observation). In the same run it times the bare matrix products the
 planner's model evaluations consist of (the same shapes, the same count, nothing else) and prints
 the fraction of that throughput the planner reaches: 1.0 would mean planning costs no more than
-its matrix products.
+its matrix products. Both are timed alternately and the best of several rounds is kept, because a
+shared 2-core machine's load varies by a factor of two from second to second.
 """
 
 from __future__ import annotations
@@ -36,8 +37,17 @@ def time_call(function, repeats: int) -> float:
     return (time.perf_counter() - started) / repeats
 
 
-def matmul_chain(weights: list[torch.Tensor], rows: int, steps: int, backward: bool) -> float:
-    """Seconds for ``steps`` passes of (1, rows, in) through the given weight shapes, matmuls only."""
+def interleaved_minimum(first, second, repeats: int, rounds: int) -> tuple[float, float]:
+    """Best per-call seconds of two functions timed alternately, so both see the same machine load."""
+    best_first, best_second = float("inf"), float("inf")
+    for _ in range(rounds):
+        best_first = min(best_first, time_call(first, repeats))
+        best_second = min(best_second, time_call(second, repeats))
+    return best_first, best_second
+
+
+def matmul_chain(weights: list[torch.Tensor], rows: int, steps: int, backward: bool):
+    """A function running ``steps`` passes of (1, rows, in) through the given weight shapes, matmuls only."""
     inputs = [torch.randn(1, rows, w.shape[1]) for w in weights]
     outputs = [torch.empty(1, rows, w.shape[2]) for w in weights]
     grads = [torch.randn(1, rows, w.shape[2]) for w in weights]
@@ -51,7 +61,7 @@ def matmul_chain(weights: list[torch.Tensor], rows: int, steps: int, backward: b
                 for g, w, out in zip(grads, weights, grad_inputs):
                     torch.bmm(g, w.transpose(1, 2), out=out)
 
-    return time_call(run, 3)
+    return run
 
 
 def random_transitions(env: gym.Env, steps: int) -> dict[str, torch.Tensor]:
@@ -71,7 +81,8 @@ def random_transitions(env: gym.Env, steps: int) -> dict[str, torch.Tensor]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--threads", type=int, default=2)
-    parser.add_argument("--repeats", type=int, default=10)
+    parser.add_argument("--repeats", type=int, default=5, help="calls per timing")
+    parser.add_argument("--rounds", type=int, default=5, help="alternating timings; the best of each is reported")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     env = gym.make("HalfCheetah-v5")
@@ -94,7 +105,6 @@ def main() -> None:
             else:
                 rows, passes, backward = settings["n_restarts"], settings["planner_iterations"] + 1, True
             initial = torch.zeros(1, horizon, policy.act_dim)
-            planner_seconds = time_call(lambda: policy.plan(obs, initial), args.repeats)
             weights = [w.detach() for w in policy.dynamics.net.weights]
             flops = policy.dynamics.flops_per_prediction()
             if policy.regularizer is not None:
@@ -102,7 +112,9 @@ def main() -> None:
                 flops += policy.regularizer.flops_per_window()  # type: ignore[union-attr]
             steps = horizon * passes
             total_flops = flops * rows * steps * (2 if backward else 1)
-            matmul_seconds = matmul_chain(weights, rows, steps, backward)
+            planner_seconds, matmul_seconds = interleaved_minimum(
+                lambda: policy.plan(obs, initial), matmul_chain(weights, rows, steps, backward), args.repeats, args.rounds
+            )
             print(
                 f"{name:<8} {regularizer:<11} {1000 * planner_seconds:9.1f} {1000 * matmul_seconds:10.1f} "
                 f"{matmul_seconds / planner_seconds:9.2f} {total_flops / planner_seconds / 1e9:8.1f}"

@@ -70,7 +70,9 @@ class TrajectoryObjective:
         env_actions = self.unscale_action(flat_actions) if self.unscale_action is not None else flat_actions
         obs = self.start_obs.unsqueeze(1).expand(-1, n_candidates, -1).reshape(n_problems * n_candidates, -1)
         alive = torch.ones(obs.shape[0], dtype=obs.dtype, device=obs.device)
-        observations, rewards, alive_before = [obs], [], []
+        observations: list[torch.Tensor] = [obs]
+        rewards: list[torch.Tensor] = []
+        alive_before: list[torch.Tensor] = []
         for t in range(horizon):
             next_obs, learned_reward = self.step_fn(obs, flat_actions[:, t])
             if self.reward_fn is not None:
@@ -79,10 +81,12 @@ class TrajectoryObjective:
                 reward = learned_reward
             else:
                 raise ValueError("No reward function and the model does not learn the reward.")
-            alive_before.append(alive)
-            rewards.append(reward * alive)
             if self.termination_fn is not None:
+                alive_before.append(alive)
+                rewards.append(reward * alive)
                 alive = alive * (~self.termination_fn(obs, env_actions[:, t], next_obs)).to(obs.dtype)
+            else:
+                rewards.append(reward)
             obs = next_obs
             observations.append(obs)
         reward_seq = torch.stack(rewards, dim=1)
@@ -90,7 +94,8 @@ class TrajectoryObjective:
         obs_seq = torch.stack(observations, dim=1)
         penalty = None
         if self.regularizer is not None:
-            penalty = self.regularizer.penalty(obs_seq[:, :-1], flat_actions, mask=torch.stack(alive_before, dim=1))
+            mask = torch.stack(alive_before, dim=1) if alive_before else None
+            penalty = self.regularizer.penalty(obs_seq[:, :-1], flat_actions, mask=mask)
             returns = returns - self.reg_weight * penalty
         info = {
             "observations": obs_seq.reshape(n_problems, n_candidates, horizon + 1, -1),
