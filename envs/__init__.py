@@ -8,12 +8,15 @@ from __future__ import annotations
 
 import gymnasium as gym
 
-# id -> (entry point, max_episode_steps, kwargs)
-ENVIRONMENTS: dict[str, tuple[str, int, dict]] = {}
+# id -> (entry point, max_episode_steps)
+ENVIRONMENTS: dict[str, tuple[str, int]] = {
+    "regmpc/TwoPhaseReactor-v0": ("regmpc_envs.two_phase_reactor:TwoPhaseReactorEnv", 300),
+    "regmpc/AntGear30-v5": ("regmpc_envs.ant_gear30:AntGear30Env", 1000),
+}
 
 
 def register_envs() -> None:
     """Register every environment of this package with Gymnasium (safe to call twice)."""
-    for env_id, (entry_point, max_steps, kwargs) in ENVIRONMENTS.items():
+    for env_id, (entry_point, max_steps) in ENVIRONMENTS.items():
         if env_id not in gym.registry:
-            gym.register(id=env_id, entry_point=entry_point, max_episode_steps=max_steps, kwargs=kwargs)
+            gym.register(id=env_id, entry_point=entry_point, max_episode_steps=max_steps)

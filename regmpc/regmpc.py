@@ -64,7 +64,8 @@ class RegularizedMPC(OffPolicyAlgorithm):
     :param learning_starts: random steps before the first fit (default: one episode's step limit).
     :param buffer_size: replay capacity in steps.
     :param reward_fn: ``(obs, action, next_obs) -> reward`` in torch, actions in env units; default:
-        the registered function for the env id, else the model learns the reward (with a warning).
+        the environment's own ``torch_reward_functions()`` if it has one, else the function
+        registered for its id (``regmpc.rewards``), else the model learns the reward (with a warning).
     :param termination_fn: ``(obs, action, next_obs) -> bool``; no reward after imagined termination.
     :param exploration_noise_std: Gaussian noise on the scaled first action when not deterministic.
     :param policy_kwargs: ``net_arch`` (dynamics hidden sizes, default [200, 200, 200]),
@@ -161,7 +162,11 @@ class RegularizedMPC(OffPolicyAlgorithm):
             self.learning_starts = episode_length if learning_starts is None else learning_starts
             if self.n_envs > 1:
                 self.train_freq = (episode_length, "step")  # SB3 allows episodic training with one env only
-            if _init_setup_model and reward_fn is None and get_reward_spec(self.env_id) is None:
+            known = self._known_reward() if reward_fn is None else None
+            if known is not None:
+                self.reward_fn = known[0]
+                self.termination_fn = termination_fn if termination_fn is not None else known[1]
+            elif _init_setup_model and reward_fn is None:
                 warnings.warn(
                     f"No reward function is registered for {self.env_id or 'this environment'}: the dynamics model "
                     "will learn the reward too. Pass reward_fn=(obs, action, next_obs) -> reward to use a known one.",
@@ -196,15 +201,22 @@ class RegularizedMPC(OffPolicyAlgorithm):
             limit = None
         return int(limit) if limit else DEFAULT_EPISODE_LENGTH
 
-    def _policy_settings(self) -> dict[str, Any]:
+    def _known_reward(self) -> tuple[Any, Any] | None:
+        """(reward_fn, termination_fn) the environment provides, else the registry's for its id."""
+        assert self.env is not None
+        try:
+            provided = self.env.env_method("torch_reward_functions", indices=[0])[0]
+        except AttributeError:
+            provided = None
+        if provided is not None:
+            return provided
         spec = get_reward_spec(self.env_id)
-        reward_fn = self.reward_fn if self.reward_fn is not None else (spec.reward_fn if spec else None)
-        termination_fn = self.termination_fn
-        if termination_fn is None and self.reward_fn is None and spec is not None:
-            termination_fn = spec.termination_fn
+        return (spec.reward_fn, spec.termination_fn) if spec is not None else None
+
+    def _policy_settings(self) -> dict[str, Any]:
         return dict(
-            reward_fn=reward_fn,
-            termination_fn=termination_fn,
+            reward_fn=self.reward_fn,
+            termination_fn=self.termination_fn,
             regularizer=self.regularizer,
             reg_weight=self.reg_weight,
             dae_window=self.dae_window,

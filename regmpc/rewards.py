@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import torch
+from regmpc_envs.two_phase_reactor import SCENARIOS, reactor_reward
 
 from regmpc.planning.objective import RewardFn, TerminationFn
 
@@ -142,3 +143,10 @@ for _env_id, _spec in {
     "Pendulum-v1": RewardSpec(pendulum_reward),
 }.items():
     register_reward(_env_id, _spec)
+
+# The project's own environments (envs/, import name regmpc_envs).
+register_reward("regmpc/AntGear30-v5", _REGISTRY["Ant-v5"])
+register_reward(
+    "regmpc/TwoPhaseReactor-v0",
+    RewardSpec(*reactor_reward(SCENARIOS["production_change"].targets), note="default scenario's targets"),  # type: ignore[arg-type]
+)

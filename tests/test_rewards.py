@@ -10,8 +10,9 @@ from regmpc.rewards import get_reward_spec, registered_reward_ids
 
 # Proxies (velocity from observations, see regmpc.rewards): the mean absolute error allowed, as a
 # fraction of the reward's standard deviation on random actions (measured: 0.23, 0.06, 0.003, 0.013).
-PROXY_TOLERANCE = {"HalfCheetah-v5": 0.3, "Ant-v5": 0.1, "Hopper-v5": 0.02, "Walker2d-v5": 0.03}
+PROXY_TOLERANCE = {"HalfCheetah-v5": 0.3, "Ant-v5": 0.1, "Hopper-v5": 0.02, "Walker2d-v5": 0.03, "regmpc/AntGear30-v5": 0.1}
 GYMNASIUM_TASKS = ["HalfCheetah-v5", "Ant-v5", "Hopper-v5", "Walker2d-v5", "Pusher-v5", "InvertedPendulum-v5", "Pendulum-v1"]
+PROJECT_TASKS = ["regmpc/AntGear30-v5", "regmpc/TwoPhaseReactor-v0"]
 
 
 def rollout(env_id: str, steps: int, seed: int = 0):
@@ -32,10 +33,10 @@ def rollout(env_id: str, steps: int, seed: int = 0):
 
 
 def test_every_listed_task_has_a_reward():
-    assert set(GYMNASIUM_TASKS) <= set(registered_reward_ids())
+    assert set(GYMNASIUM_TASKS + PROJECT_TASKS) <= set(registered_reward_ids())
 
 
-@pytest.mark.parametrize("env_id", GYMNASIUM_TASKS)
+@pytest.mark.parametrize("env_id", GYMNASIUM_TASKS + PROJECT_TASKS)
 def test_reward_matches_environment(env_id):
     spec = get_reward_spec(env_id)
     assert spec is not None

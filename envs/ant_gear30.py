@@ -1,0 +1,29 @@
+"""``regmpc/AntGear30-v5``: Gymnasium's Ant-v5 with gear ratio 30 on all eight motors (Boney et al. 2019).
+
+Everything but the gear is Ant-v5: reward (forward velocity + healthy 1 - 0.5 |a|^2 - contact cost),
+termination (torso z outside [0.2, 1.0]) and 1000-step episodes. The observation is Ant-v5's 105
+dimensions: 13 qpos (x, y dropped), 14 qvel, 78 clipped contact forces (the world body's always-
+zero 6 dropped). The paper's 111 is the v2/v3 layout, which kept those 6 zeros after index 27.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from typing import Any
+
+from gymnasium.envs.mujoco.ant_v5 import AntEnv
+
+GEAR = 30.0
+
+
+def asset_path(name: str) -> str:
+    """Absolute path of a MuJoCo model shipped in this package's assets/ folder."""
+    return str(resources.files("regmpc_envs").joinpath("assets", name))
+
+
+class AntGear30Env(AntEnv):
+    """Ant-v5 on ``assets/ant_gear30.xml``; any other Ant-v5 keyword passes through."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        kwargs.setdefault("xml_file", asset_path("ant_gear30.xml"))
+        super().__init__(**kwargs)
