@@ -113,7 +113,10 @@ def main() -> None:
             steps = horizon * passes
             total_flops = flops * rows * steps * (2 if backward else 1)
             planner_seconds, matmul_seconds = interleaved_minimum(
-                lambda: policy.plan(obs, initial), matmul_chain(weights, rows, steps, backward), args.repeats, args.rounds
+                lambda policy=policy, initial=initial: policy.plan(obs, initial),
+                matmul_chain(weights, rows, steps, backward),
+                args.repeats,
+                args.rounds,
             )
             print(
                 f"{name:<8} {regularizer:<11} {1000 * planner_seconds:9.1f} {1000 * matmul_seconds:10.1f} "

@@ -18,7 +18,7 @@ GEAR = 30.0
 
 def asset_path(name: str) -> str:
     """Absolute path of a MuJoCo model shipped in this package's assets/ folder."""
-    return str(resources.files("regmpc_envs").joinpath("assets", name))
+    return str(resources.files("regmpc_envs").joinpath("assets").joinpath(name))
 
 
 class AntGear30Env(AntEnv):

@@ -43,7 +43,7 @@ def collect_pi_data(
     obs = measurements(state, analysed)
     memory = controller.initial_memory(obs)
     params = PlantParameters()
-    data = {
+    data: dict[str, np.ndarray] = {
         "observations": np.full((n_plants, n_steps + 1, 10), np.nan),
         "actions": np.full((n_plants, n_steps, 3), np.nan),
         "setpoints": np.full((n_plants, n_steps, 3), np.nan),

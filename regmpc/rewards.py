@@ -15,6 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 import torch
 from regmpc_envs.two_phase_reactor import SCENARIOS, reactor_reward
 
@@ -146,7 +147,8 @@ for _env_id, _spec in {
 
 # The project's own environments (envs/, import name regmpc_envs).
 register_reward("regmpc/AntGear30-v5", _REGISTRY["Ant-v5"])
+_reactor_reward, _reactor_termination = reactor_reward(np.asarray(SCENARIOS["production_change"].targets))
 register_reward(
     "regmpc/TwoPhaseReactor-v0",
-    RewardSpec(*reactor_reward(SCENARIOS["production_change"].targets), note="default scenario's targets"),  # type: ignore[arg-type]
+    RewardSpec(_reactor_reward, _reactor_termination, note="the default scenario's targets; other scenarios bring their own"),
 )

@@ -30,7 +30,7 @@ def run_pi(scenario: str, hours: float = 30.0):
         states.append(info["state"])
         assert not terminated
     final_action, _ = controller.predict(obs, state)
-    return np.array(observations), np.array(actions + [final_action]), np.array(states)
+    return np.array(observations), np.array([*actions, final_action]), np.array(states)
 
 
 def test_base_case_is_a_steady_state_with_the_base_outputs():
@@ -96,7 +96,7 @@ def test_reset_is_reproducible_and_random_targets_vary():
 def test_bad_actions_and_bounds():
     env = TwoPhaseReactorEnv()
     env.reset(seed=0)
-    with pytest.raises(ValueError, match="TwoPhaseReactor-v0.*non-finite"):
+    with pytest.raises(ValueError, match=r"TwoPhaseReactor-v0.*non-finite"):
         env.step(np.array([np.nan, 10.0, 10.0]))
     clipped = TwoPhaseReactorEnv()
     clipped.reset(seed=0)
