@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
+from regmpc_envs.pets_tasks import CartpoleSwingupEnv, Pusher7DoFEnv, Reacher7DoFEnv
 from regmpc_envs.two_phase_reactor import SCENARIOS, reactor_reward
 
 from regmpc.planning.objective import RewardFn, TerminationFn
@@ -152,3 +153,5 @@ register_reward(
     "regmpc/TwoPhaseReactor-v0",
     RewardSpec(_reactor_reward, _reactor_termination, note="the default scenario's targets; other scenarios bring their own"),
 )
+for _task in (CartpoleSwingupEnv, Reacher7DoFEnv, Pusher7DoFEnv):
+    register_reward(_task.env_id, RewardSpec(_task.torch_reward))
