@@ -2,6 +2,8 @@
 
 import gymnasium as gym
 import pytest
+from gymnasium.utils.env_checker import check_env as gym_check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
 from regmpc_envs import ENVIRONMENTS
 
 import regmpc
@@ -17,6 +19,8 @@ def test_ant_gear30_is_ant_v5_with_gear_30():
     assert (reference.unwrapped.model.actuator_gear[:, 0] == 150.0).all()
     assert env.observation_space.shape == (105,) and env.spec.max_episode_steps == 1000
     assert env.unwrapped.model.nbody == reference.unwrapped.model.nbody
+    gym_check_env(gym.make("regmpc/AntGear30-v5").unwrapped, skip_render_check=True)
+    sb3_check_env(gym.make("regmpc/AntGear30-v5"), warn=False)
 
 
 @pytest.mark.parametrize("env_id", sorted(ENVIRONMENTS))
