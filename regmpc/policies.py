@@ -179,7 +179,8 @@ class MPCPolicy(BasePolicy):
 
         :param obs: (B, O) float32 observations.
         :param initial_plan: (B, H, A) scaled warm-start plans.
-        :return: plans (B, H, A) and info: ``imagined_return`` (B,) of the plan without penalty,
+        :return: plans (B, H, A) and info: ``imagined_rewards`` (B, H) and ``imagined_return`` (B,)
+            of the plan without penalty,
             ``penalty`` (B,) or None, ``failed`` (B,) and ``plan_seconds``.
         """
         started = time.perf_counter()
@@ -189,6 +190,7 @@ class MPCPolicy(BasePolicy):
         with torch.no_grad():
             _, evaluation = objective(plan.unsqueeze(1))
         info.update(
+            imagined_rewards=evaluation["rewards"][:, 0],
             imagined_return=evaluation["rewards"].sum(-1)[:, 0],
             penalty=None if evaluation["penalty"] is None else evaluation["penalty"][:, 0],
             plan_seconds=time.perf_counter() - started,

@@ -78,7 +78,7 @@ class RegularizedMPC(OffPolicyAlgorithm):
 
     def __init__(
         self,
-        policy: str | type[MPCPolicy] = "MlpPolicy",
+        policy: str | type[MPCPolicy] | GymEnv = "MlpPolicy",
         env: GymEnv | str | None = None,
         planner: str = "cem",
         horizon: int = 30,
@@ -119,7 +119,7 @@ class RegularizedMPC(OffPolicyAlgorithm):
         if env is None and _init_setup_model:
             raise ValueError("RegularizedMPC needs an environment: an id such as 'Pendulum-v1', a gymnasium.Env or a VecEnv.")
         super().__init__(
-            policy,
+            policy,  # type: ignore[arg-type]
             env,  # type: ignore[arg-type]
             learning_rate,
             buffer_size=buffer_size,
@@ -152,6 +152,8 @@ class RegularizedMPC(OffPolicyAlgorithm):
         self.algorithm = type(self).__name__
         setattr(self, ARCHIVE_MARKER, __version__)
         self.n_model_fits = 0
+        self.last_fit_metrics: dict[str, float] = {}
+        self.episode_history: list[dict[str, float]] = []  # one row per finished training episode
         self.env_id: str | None = None
         self._plan_state: tuple[np.ndarray, ...] | None = None
         self._episode_log: list[dict[str, list[float]]] = []
@@ -314,6 +316,7 @@ class RegularizedMPC(OffPolicyAlgorithm):
         )
         self.policy.set_training_mode(False)
         self.n_model_fits += 1
+        self.last_fit_metrics = metrics
         self.logger.record("train/n_fits", self.n_model_fits)
         self.logger.record("train/transitions", self.replay_buffer.size() * self.n_envs)
         for key, value in metrics.items():
@@ -364,20 +367,30 @@ class RegularizedMPC(OffPolicyAlgorithm):
                     values.clear()
 
     def _record_episode(self, log: dict[str, list[float]]) -> None:
-        """Log an episode's planning statistics: imagined H-step return of each executed plan beside
-        the real return of the H steps that followed (only steps with H real steps after them)."""
-        if self.ep_info_buffer:
-            self.logger.record("rollout/ep_return", self.ep_info_buffer[-1]["r"])
-        if not log["imagined_return"]:
-            return
-        self.logger.record("rollout/plan_ms", 1000.0 * float(np.mean(log["plan_seconds"])))
-        # Planning starts mid-episode right after the first fit; align plans with the episode's last steps.
-        rewards = np.asarray(log["rewards"])[-len(log["imagined_return"]) :]
-        imagined = np.asarray(log["imagined_return"])
-        if len(rewards) >= self.horizon:
-            real = np.convolve(rewards, np.ones(self.horizon), mode="valid")
-            self.logger.record("rollout/imagined_return", float(imagined[: len(real)].mean()))
-            self.logger.record("rollout/real_return_over_horizon", float(real.mean()))
+        """Log an episode: its return and length, whether it was planned, the mean planning time, and
+        the imagined H-step return of each executed plan beside the real return of the H steps
+        that followed (over steps with H real steps after them). Also kept in ``episode_history``."""
+        row: dict[str, float] = {
+            "timesteps": float(self.num_timesteps),
+            "episode": float(len(self.episode_history) + 1),
+            "ep_return": float(np.sum(log["rewards"])),
+            "ep_length": float(len(log["rewards"])),
+            "planned_steps": float(len(log["imagined_return"])),
+            "n_fits": float(self.n_model_fits),
+        }
+        if log["imagined_return"]:
+            row["plan_ms"] = 1000.0 * float(np.mean(log["plan_seconds"]))
+            # Planning starts mid-episode right after the first fit; plans align with the episode's last steps.
+            rewards = np.asarray(log["rewards"])[-len(log["imagined_return"]) :]
+            if len(rewards) >= self.horizon:
+                real = np.convolve(rewards, np.ones(self.horizon), mode="valid")
+                row["imagined_return"] = float(np.mean(log["imagined_return"][: len(real)]))
+                row["real_return_over_horizon"] = float(real.mean())
+        row.update({f"last_fit_{key}": value for key, value in self.last_fit_metrics.items()})
+        self.episode_history.append(row)
+        for key in ("ep_return", "plan_ms", "imagined_return", "real_return_over_horizon"):
+            if key in row:
+                self.logger.record(f"rollout/{key}", row[key])
 
     # ----------------------------------------------------------------------------- save / load
     def save(

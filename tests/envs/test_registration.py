@@ -3,8 +3,8 @@
 import gymnasium as gym
 import pytest
 from gymnasium.utils.env_checker import check_env as gym_check_env
-from stable_baselines3.common.env_checker import check_env as sb3_check_env
 from regmpc_envs import ENVIRONMENTS
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import regmpc
 from regmpc import RegularizedMPC

@@ -1,0 +1,5 @@
+import sys
+
+from regmpc.cli import main
+
+sys.exit(main())

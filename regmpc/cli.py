@@ -1,0 +1,249 @@
+"""The ``regmpc`` command: train, evaluate, zoo, plot and demo.
+
+Bad input ends with one line on stderr (``regmpc: error: ...``) and exit status 2, not a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import sys
+import zipfile
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+ZOO_ONLY_KEYS = ("n_timesteps", "n_envs", "normalize", "env_wrapper", "callback", "env_kwargs", "frame_stack", "policy")
+BASELINES = ("sac", "td3", "ppo")
+
+
+# ----------------------------------------------------------------------------- configuration
+def load_config(path: str | pathlib.Path, env_id: str) -> dict[str, Any]:
+    """The hyperparameters of ``env_id`` (or the ``default`` entry) in an rl-zoo-style YAML file.
+
+    :raises FileNotFoundError: no such file. :raises ValueError: neither key is in the file.
+    """
+    import yaml
+
+    path = pathlib.Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"No config file {path}.")
+    entries = yaml.safe_load(path.read_text()) or {}
+    if env_id in entries:
+        return dict(entries[env_id])
+    if "default" in entries:
+        return dict(entries["default"])
+    raise ValueError(f"{path} has no entry for {env_id} and no 'default' entry; it has: {', '.join(map(str, entries))}.")
+
+
+def make_env(env_id: str, **kwargs: Any) -> gym.Env:
+    import regmpc  # noqa: F401  (registers the project's environments)
+
+    if env_id not in gym.registry:
+        raise ValueError(f"Unknown environment id {env_id!r}; the project's own are: {', '.join(_project_ids())}.")
+    return gym.make(env_id, **kwargs)
+
+
+def _project_ids() -> list[str]:
+    from regmpc_envs import ENVIRONMENTS
+
+    return sorted(ENVIRONMENTS)
+
+
+# ----------------------------------------------------------------------------- saved agents
+def saved_algorithm(path: str | pathlib.Path) -> str:
+    """Which algorithm saved the archive: "regmpc", "sac", "td3" or "ppo" (PPO and A2C share SB3's
+    on-policy policies and read as "ppo").
+
+    :raises FileNotFoundError, ValueError: not a file, or not a Stable-Baselines3 archive.
+    """
+    path = pathlib.Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"No saved agent at {path}.")
+    try:
+        with zipfile.ZipFile(path) as archive:
+            data = json.loads(archive.read("data"))
+    except (zipfile.BadZipFile, KeyError, json.JSONDecodeError) as error:
+        raise ValueError(f"{path} is not a saved agent (not a Stable-Baselines3 zip archive).") from error
+    if data.get("algorithm") == "RegularizedMPC":
+        return "regmpc"
+    module = data.get("policy_class", {}).get("__module__", "")
+    for name in ("sac", "td3"):
+        if f".{name}." in module:
+            return name
+    if module.endswith("common.policies"):
+        return "ppo"
+    raise ValueError(f"{path} was saved by an algorithm regmpc does not evaluate ({module or 'unknown'}).")
+
+
+def load_agent(path: str | pathlib.Path, algo: str | None, env: gym.Env | None = None):
+    """Load a saved agent, checking that ``algo`` (when given) matches the file."""
+    found = saved_algorithm(path)
+    if algo is not None and algo != found:
+        raise ValueError(f"{path} was saved by {found}, not {algo}: pass --algo {found}.")
+    if found == "regmpc":
+        from regmpc import RegularizedMPC
+
+        return RegularizedMPC.load(path, env=env)
+    import stable_baselines3
+
+    return getattr(stable_baselines3, found.upper()).load(path, env=env)
+
+
+# ----------------------------------------------------------------------------- commands
+def command_train(args: argparse.Namespace) -> None:
+    from regmpc import RegularizedMPC
+    from regmpc.reporting import EpisodeTable
+
+    settings = load_config(args.conf, args.env) if args.conf else {}
+    timesteps = args.timesteps or int(float(settings.get("n_timesteps", 10_000)))
+    settings = {key: value for key, value in settings.items() if key not in ZOO_ONLY_KEYS}
+    if args.planner:
+        settings["planner"] = args.planner
+    env = make_env(args.env)
+    try:
+        agent = RegularizedMPC(env, seed=args.seed, tensorboard_log=args.tensorboard_log, **settings)
+    except TypeError as error:
+        raise ValueError(f"{args.conf}: {error}") from error
+    print(f"Training RegularizedMPC ({agent.planner}, regulariser {agent.regularizer}) on {args.env} for {timesteps} steps")
+    agent.learn(timesteps, callback=EpisodeTable(), progress_bar=not args.no_progress)
+    agent.save(args.save)
+    print(f"saved {pathlib.Path(args.save).with_suffix('.zip')}")
+
+
+def evaluate(agent, env: gym.Env, episodes: int, seed: int, progress: bool = True) -> list[float]:
+    """Returns of ``episodes`` deterministic episodes, the agent's ``state`` threaded through."""
+    from tqdm.auto import tqdm
+
+    returns = []
+    for episode in tqdm(range(episodes), desc="evaluating", disable=not progress, unit="episode"):
+        obs, _ = env.reset(seed=seed + episode)
+        state, start, done, total = None, True, False, 0.0
+        while not done:
+            action, state = agent.predict(obs, state=state, episode_start=np.array([start]), deterministic=True)
+            obs, reward, terminated, truncated, _ = env.step(action)
+            total, start, done = total + float(reward), False, terminated or truncated
+        returns.append(total)
+    return returns
+
+
+def command_evaluate(args: argparse.Namespace) -> None:
+    from regmpc.archive import atomic_destination
+
+    agent = load_agent(args.path, args.algo)
+    env = make_env(args.env, render_mode="rgb_array" if args.video else None)
+    if args.video:
+        env = gym.wrappers.RecordVideo(env, args.video, episode_trigger=lambda _: True, disable_logger=True)
+    returns = evaluate(agent, env, args.episodes, args.seed, progress=not args.no_progress)
+    env.close()
+    summary = {
+        "env": args.env,
+        "path": str(args.path),
+        "mean": float(np.mean(returns)),
+        "std": float(np.std(returns)),
+        "returns": returns,
+    }
+    print(f"{args.env}: mean return {summary['mean']:.2f} +- {summary['std']:.2f} over {len(returns)} episodes")
+    print("per episode: " + ", ".join(f"{value:.2f}" for value in returns))
+    if args.video:
+        print(f"videos in {args.video}")
+    if args.json:
+        with atomic_destination(pathlib.Path(args.json)) as temporary:
+            temporary.write_text(json.dumps(summary, indent=2))
+
+
+def command_zoo(args: argparse.Namespace) -> None:
+    from regmpc.zoo import run_zoo
+
+    run_zoo(args.zoo_command, args.zoo_arguments)
+
+
+def command_plot(args: argparse.Namespace) -> None:
+    from regmpc import plots
+
+    if args.figure == "curves":
+        written = plots.zoo_learning_curves(args.log_folder, args.env, args.algos, args.output)
+    else:
+        agent = load_agent(args.path, "regmpc")
+        results = plots.imagination_vs_reality(agent, make_env(args.env), args.step, args.seed)
+        written = plots.plot_imagination(results, args.output, args.env)
+    print(f"wrote {written}")
+
+
+def command_demo(args: argparse.Namespace) -> None:
+    from regmpc.demo import run_demo
+
+    run_demo(pathlib.Path(args.output), progress=not args.no_progress, timesteps=args.timesteps)
+
+
+# ----------------------------------------------------------------------------- parser
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="regmpc", description="Model-based RL with DAE-regularised trajectory optimisation.")
+    commands = parser.add_subparsers(dest="command", required=True)
+
+    train = commands.add_parser("train", help="train RegularizedMPC with a progress bar and a per-episode table")
+    train.add_argument("--env", required=True, help="environment id, e.g. Pendulum-v1 or regmpc/CartpoleSwingup-v0")
+    train.add_argument("--planner", choices=("cem", "adam"), help="overrides the config's planner")
+    train.add_argument("--timesteps", type=int, help="environment steps (default: the config's n_timesteps, else 10000)")
+    train.add_argument("--seed", type=int, default=0)
+    train.add_argument("--save", default="regmpc_agent.zip", help="where to save the trained agent")
+    train.add_argument("--conf", help="rl-zoo-style YAML, e.g. zoo_configs/regmpc.yml (entry for the env, else 'default')")
+    train.add_argument("--tensorboard-log", help="TensorBoard log folder")
+    train.add_argument("--no-progress", action="store_true", help="no progress bar")
+    train.set_defaults(run=command_train)
+
+    evaluate_parser = commands.add_parser("evaluate", help="evaluate a saved policy (RegularizedMPC or an SB3 model-free zip)")
+    evaluate_parser.add_argument("path", help="saved agent (.zip)")
+    evaluate_parser.add_argument("--env", required=True)
+    evaluate_parser.add_argument("--episodes", type=int, default=5)
+    evaluate_parser.add_argument("--algo", choices=("regmpc", *BASELINES), help="check the file was saved by this algorithm")
+    evaluate_parser.add_argument("--video", help="folder for mp4 videos of the episodes (headless)")
+    evaluate_parser.add_argument("--json", help="write mean, std and per-episode returns here")
+    evaluate_parser.add_argument("--seed", type=int, default=0)
+    evaluate_parser.add_argument("--no-progress", action="store_true")
+    evaluate_parser.set_defaults(run=command_evaluate)
+
+    zoo = commands.add_parser("zoo", help="rl_zoo3's train / enjoy / record-video / plots with algorithms regmpc, regmpc_adam")
+    zoo.add_argument("zoo_command", choices=("train", "enjoy", "record-video", "plots"))
+    zoo.add_argument("zoo_arguments", nargs=argparse.REMAINDER, help="passed to rl_zoo3 unchanged")
+    zoo.set_defaults(run=command_zoo)
+
+    plot = commands.add_parser("plot", help="learning curves from zoo logs, or imagination vs reality of a saved agent")
+    figures = plot.add_subparsers(dest="figure", required=True)
+    curves = figures.add_parser("curves", help="mean and spread over seeds of several algorithms' returns")
+    curves.add_argument("--log-folder", default="logs")
+    curves.add_argument("--env", required=True)
+    curves.add_argument("--algos", nargs="+", default=["regmpc"])
+    curves.add_argument("-o", "--output", default="learning_curves.png")
+    imagination = figures.add_parser("imagination", help="imagined vs real rewards of plans with and without the penalty")
+    imagination.add_argument("path", help="saved RegularizedMPC (.zip)")
+    imagination.add_argument("--env", required=True)
+    imagination.add_argument("--step", type=int, default=20, help="time step of the episode to plan from")
+    imagination.add_argument("--seed", type=int, default=0)
+    imagination.add_argument("-o", "--output", default="imagination_vs_reality.png")
+    plot.set_defaults(run=command_plot)
+
+    demo = commands.add_parser("demo", help="the main job on its embedded default (under 10 minutes on 2 cores)")
+    demo.add_argument("--output", default="demo_output", help="folder for the agent, figures and summary")
+    demo.add_argument("--no-progress", action="store_true")
+    demo.add_argument("--timesteps", type=int, default=1600, help="training steps (shorter only for a smoke test)")
+    demo.set_defaults(run=command_demo)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        args.run(args)
+    except (ValueError, FileNotFoundError, gym.error.Error) as error:
+        print(f"regmpc: error: {error}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

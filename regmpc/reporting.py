@@ -1,0 +1,58 @@
+"""What a person watching training sees: one table row per episode."""
+
+from __future__ import annotations
+
+import math
+
+from stable_baselines3.common.callbacks import BaseCallback
+from tqdm.auto import tqdm
+
+COLUMNS = (
+    ("episode", "episode", "{:>7.0f}"),
+    ("timesteps", "steps", "{:>8.0f}"),
+    ("ep_return", "return", "{:>10.1f}"),
+    ("imagined_return", "imagined(H)", "{:>11.1f}"),
+    ("real_return_over_horizon", "real(H)", "{:>9.1f}"),
+    ("last_fit_model_val_mse", "model val", "{:>9.4f}"),
+    ("plan_ms", "plan ms", "{:>8.1f}"),
+)
+
+
+def format_row(row: dict[str, float]) -> str:
+    cells = []
+    for key, _, fmt in COLUMNS:
+        value = row.get(key)
+        width = len(fmt.format(0.0))
+        cells.append(fmt.format(value) if value is not None and math.isfinite(value) else "-".rjust(width))
+    return " ".join(cells)
+
+
+def header() -> str:
+    return " ".join(title.rjust(len(fmt.format(0.0))) for _, title, fmt in COLUMNS)
+
+
+class EpisodeTable(BaseCallback):
+    """Prints a row per finished episode of a RegularizedMPC (random-action episodes show "-" for
+    the planning columns; "imagined(H)" vs "real(H)" is the model's H-step return of the executed
+    plans against what the next H real steps earned)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._printed = 0
+
+    def _on_training_start(self) -> None:
+        tqdm.write(header())
+        self._printed = len(getattr(self.model, "episode_history", []))
+
+    def _on_step(self) -> bool:
+        history = getattr(self.model, "episode_history", [])
+        while self._printed < len(history):
+            tqdm.write(format_row(history[self._printed]))
+            self._printed += 1
+        return True
+
+    def _on_rollout_end(self) -> None:
+        self._on_step()
+
+    def _on_training_end(self) -> None:
+        self._on_step()

@@ -1,0 +1,200 @@
+"""Each subcommand of `regmpc`, end to end on a tiny budget."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from stable_baselines3 import SAC
+
+from regmpc.cli import main
+
+TINY_CONFIG = """
+Pendulum-v1:
+  n_timesteps: 250
+  policy: MlpPolicy
+  horizon: 5
+  population_size: 32
+  n_elites: 4
+  model_epochs: 2
+  learning_starts: 100
+  policy_kwargs: "dict(net_arch=[32])"
+"""
+
+
+def is_png(path, min_bytes=5_000):
+    data = path.read_bytes()
+    return data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > min_bytes
+
+
+@pytest.fixture(scope="module")
+def workspace(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("cli")
+    (folder / "tiny.yml").write_text(TINY_CONFIG)
+    # `policy_kwargs` strings are for the zoo (it evaluates them); `regmpc train` reads YAML values.
+    (folder / "tiny_train.yml").write_text(TINY_CONFIG.replace('"dict(net_arch=[32])"', "{net_arch: [32]}"))
+    return folder
+
+
+@pytest.fixture(scope="module")
+def trained(workspace):
+    path = workspace / "agent.zip"
+    code = main(
+        ["train", "--env", "Pendulum-v1", "--conf", str(workspace / "tiny_train.yml"), "--save", str(path), "--no-progress"]
+    )
+    assert code == 0 and path.exists()
+    return path
+
+
+def test_train_prints_a_table_per_episode(workspace, capsys):
+    path = workspace / "adam.zip"
+    code = main(
+        [
+            "train",
+            "--env",
+            "Pendulum-v1",
+            "--planner",
+            "adam",
+            "--timesteps",
+            "250",
+            "--conf",
+            str(workspace / "tiny_train.yml"),
+            "--save",
+            str(path),
+            "--no-progress",
+        ]
+    )
+    out = capsys.readouterr().out
+    assert code == 0 and path.exists()
+    assert "Training RegularizedMPC (adam" in out and "imagined(H)" in out
+    assert len([line for line in out.splitlines() if line.strip().startswith(("1 ", "2 "))]) == 2  # one row per episode
+
+
+def test_evaluate_a_saved_agent_with_json(trained, workspace, capsys):
+    report = workspace / "eval.json"
+    code = main(["evaluate", str(trained), "--env", "Pendulum-v1", "--episodes", "2", "--json", str(report), "--no-progress"])
+    out = capsys.readouterr().out
+    assert code == 0 and "mean return" in out and "per episode:" in out
+    summary = json.loads(report.read_text())
+    assert len(summary["returns"]) == 2 and summary["mean"] == pytest.approx(np.mean(summary["returns"]))
+
+
+def test_evaluate_a_model_free_zip_with_video(workspace):
+    SAC("MlpPolicy", "InvertedPendulum-v5", buffer_size=100).save(workspace / "sac.zip")
+    videos = workspace / "videos"
+    code = main(
+        [
+            "evaluate",
+            str(workspace / "sac.zip"),
+            "--env",
+            "InvertedPendulum-v5",
+            "--algo",
+            "sac",
+            "--episodes",
+            "1",
+            "--video",
+            str(videos),
+            "--no-progress",
+        ]
+    )
+    assert code == 0
+    (video,) = videos.glob("*.mp4")
+    assert video.stat().st_size > 1000
+
+
+@pytest.mark.parametrize(
+    "arguments, message",
+    [
+        (["evaluate", "{agent}", "--env", "Pendulum-v1", "--algo", "sac"], "saved by regmpc, not sac"),
+        (["evaluate", "{workspace}/tiny.yml", "--env", "Pendulum-v1"], "not a saved agent"),
+        (["evaluate", "{workspace}/missing.zip", "--env", "Pendulum-v1"], "No saved agent"),
+        (["evaluate", "{agent}", "--env", "NoSuchEnv-v0"], "Unknown environment id"),
+        (
+            ["train", "--env", "MountainCarContinuous-v0", "--conf", "{workspace}/tiny.yml"],
+            "no entry for MountainCarContinuous-v0",
+        ),
+    ],
+)
+def test_bad_input_gets_one_clear_line(arguments, message, trained, workspace, capsys):
+    filled = [a.format(agent=trained, workspace=workspace) for a in arguments]
+    assert main(filled) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("regmpc: error:") and message in err[0]
+
+
+def test_zoo_train_enjoy_and_plots(workspace, monkeypatch, capsys):
+    monkeypatch.chdir(workspace)
+    code = main(
+        [
+            "zoo",
+            "train",
+            "--algo",
+            "regmpc",
+            "--env",
+            "Pendulum-v1",
+            "-conf",
+            "tiny.yml",
+            "-f",
+            "logs",
+            "--eval-freq",
+            "100",
+            "--eval-episodes",
+            "1",
+            "--seed",
+            "1",
+        ]
+    )
+    assert code == 0
+    run = workspace / "logs" / "regmpc" / "Pendulum-v1_1"
+    for name in ("0.monitor.csv", "evaluations.npz", "best_model.zip", "Pendulum-v1.zip", "Pendulum-v1/config.yml"):
+        assert (run / name).exists(), name
+    assert main(["zoo", "enjoy", "--algo", "regmpc", "--env", "Pendulum-v1", "-f", "logs", "-n", "210", "--no-render"]) == 0
+    assert "Mean reward" in capsys.readouterr().out
+    main(
+        [
+            "zoo",
+            "train",
+            "--algo",
+            "regmpc",
+            "--env",
+            "Pendulum-v1",
+            "-conf",
+            "tiny.yml",
+            "-f",
+            "logs",
+            "--eval-freq",
+            "100",
+            "--eval-episodes",
+            "1",
+            "--seed",
+            "2",
+        ]
+    )
+    figure = workspace / "curves.png"
+    assert (
+        main(["plot", "curves", "--log-folder", "logs", "--env", "Pendulum-v1", "--algos", "regmpc", "-o", str(figure)]) == 0
+    )
+    assert is_png(figure)
+    assert main(["plot", "curves", "--log-folder", "logs", "--env", "Pendulum-v1", "--algos", "sac"]) == 2
+
+
+def test_plot_imagination(trained, workspace):
+    figure = workspace / "imagination.png"
+    assert main(["plot", "imagination", str(trained), "--env", "Pendulum-v1", "--step", "3", "-o", str(figure)]) == 0
+    assert is_png(figure)
+
+
+def test_demo_on_a_smoke_budget(workspace):
+    output = workspace / "demo"
+    assert main(["demo", "--output", str(output), "--timesteps", "210", "--no-progress"]) == 0
+    summary = json.loads((output / "summary.json").read_text())
+    assert len(summary["evaluation_returns"]) == 3 and len(summary["training_returns"]) == 2
+    assert is_png(output / "learning_curve.png") and is_png(output / "imagination_vs_reality.png")
+    assert (output / "pendulum_regmpc.zip").exists()
+
+
+def test_module_entry_point():
+    result = subprocess.run([sys.executable, "-m", "regmpc", "--help"], capture_output=True, text=True, check=True)
+    for command in ("train", "evaluate", "zoo", "plot", "demo"):
+        assert command in result.stdout

@@ -1,0 +1,33 @@
+# SAC beside RegularizedMPC on the same tasks, with v5 / project ids (rl_zoo3 2.9 ships only -v4
+# MuJoCo entries, and `--env HalfCheetah-v5` would silently fall back to `default`). Settings are
+# the zoo's MuJoCo defaults; budgets match zoo_configs/regmpc.yml.
+default: &sac_defaults
+  n_timesteps: !!float 1e5
+  policy: MlpPolicy
+  learning_starts: 1000
+
+HalfCheetah-v5:
+  n_timesteps: !!float 3e5
+  policy: MlpPolicy
+  learning_starts: 10000
+
+regmpc/AntGear30-v5:
+  n_timesteps: !!float 3e5
+  policy: MlpPolicy
+  learning_starts: 10000
+
+regmpc/CartpoleSwingup-v0:
+  <<: *sac_defaults
+  n_timesteps: !!float 1e4
+
+regmpc/Reacher7DoF-v0:
+  <<: *sac_defaults
+  n_timesteps: !!float 1.5e4
+
+regmpc/Pusher7DoF-v0:
+  <<: *sac_defaults
+  n_timesteps: !!float 1.5e4
+
+regmpc/TwoPhaseReactor-v0:
+  <<: *sac_defaults
+  n_timesteps: !!float 3e4
