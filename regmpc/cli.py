@@ -174,6 +174,20 @@ def command_plot(args: argparse.Namespace) -> None:
     print(f"wrote {written}")
 
 
+def command_reactor(args: argparse.Namespace) -> None:
+    from regmpc.reactor_experiment import ReactorExperimentConfig, run_reactor_experiment
+
+    config = ReactorExperimentConfig(
+        n_plants=args.plants,
+        seed=args.seed,
+        lstm_epochs=args.lstm_epochs,
+        dae_epochs=args.dae_epochs,
+        iterations=args.iterations,
+        reg_weight=args.reg_weight,
+    )
+    run_reactor_experiment(config, pathlib.Path(args.output), progress=not args.no_progress)
+
+
 def command_demo(args: argparse.Namespace) -> None:
     from regmpc.demo import run_demo
 
@@ -226,6 +240,19 @@ def build_parser() -> argparse.ArgumentParser:
     imagination.add_argument("--seed", type=int, default=0)
     imagination.add_argument("-o", "--output", default="imagination_vs_reality.png")
     plot.set_defaults(run=command_plot)
+
+    reactor = commands.add_parser(
+        "reactor", help="the paper's reactor experiment (Figure 1): open-loop plans with and without the DAE"
+    )
+    reactor.add_argument("--plants", type=int, default=400, help="PI data: plants x 300 steps (the paper: about 1667)")
+    reactor.add_argument("--iterations", type=int, default=10_000, help="Adam iterations of the open-loop plans")
+    reactor.add_argument("--reg-weight", type=float, default=1.0, help="weight of the DAE penalty")
+    reactor.add_argument("--lstm-epochs", type=int, default=30)
+    reactor.add_argument("--dae-epochs", type=int, default=30)
+    reactor.add_argument("--seed", type=int, default=0)
+    reactor.add_argument("--output", default="reactor_output")
+    reactor.add_argument("--no-progress", action="store_true")
+    reactor.set_defaults(run=command_reactor)
 
     demo = commands.add_parser("demo", help="the main job on its embedded default (under 10 minutes on 2 cores)")
     demo.add_argument("--output", default="demo_output", help="folder for the agent, figures and summary")

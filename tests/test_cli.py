@@ -203,20 +203,61 @@ def test_module_entry_point():
 def test_zoo_optimize_with_a_shared_study(workspace, monkeypatch):
     monkeypatch.chdir(workspace)
     storage = workspace / "study.log"
-    arguments = ["zoo", "train", "--algo", "regmpc", "--env", "Pendulum-v1", "-conf", "tiny.yml", "-optimize",
-                 "--n-trials", "1", "--n-jobs", "1", "-n", "210", "--n-evaluations", "1", "--sampler", "random",
-                 "--pruner", "none", "-f", "opt_logs", "--storage", str(storage), "--study-name", "shared"]
+    arguments = [
+        "zoo",
+        "train",
+        "--algo",
+        "regmpc",
+        "--env",
+        "Pendulum-v1",
+        "-conf",
+        "tiny.yml",
+        "-optimize",
+        "--n-trials",
+        "1",
+        "--n-jobs",
+        "1",
+        "-n",
+        "210",
+        "--n-evaluations",
+        "1",
+        "--sampler",
+        "random",
+        "--pruner",
+        "none",
+        "-f",
+        "opt_logs",
+        "--storage",
+        str(storage),
+        "--study-name",
+        "shared",
+    ]
     assert main(arguments) == 0
     assert main(arguments) == 0  # a second worker joins the same study through the storage
     import optuna
 
-    study = optuna.load_study(study_name="shared", storage=optuna.storages.JournalStorage(
-        optuna.storages.journal.JournalFileBackend(str(storage))))
+    study = optuna.load_study(
+        study_name="shared", storage=optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(storage)))
+    )
     assert len(study.trials) == 2 and {"reg_weight", "dae_noise_std"} <= set(study.trials[0].params)
 
 
 def test_train_with_tensorboard(workspace):
     logs = workspace / "tb"
-    code = main(["train", "--env", "Pendulum-v1", "--timesteps", "210", "--conf", str(workspace / "tiny_train.yml"),
-                 "--save", str(workspace / "tb_agent"), "--tensorboard-log", str(logs), "--no-progress"])
+    code = main(
+        [
+            "train",
+            "--env",
+            "Pendulum-v1",
+            "--timesteps",
+            "210",
+            "--conf",
+            str(workspace / "tiny_train.yml"),
+            "--save",
+            str(workspace / "tb_agent"),
+            "--tensorboard-log",
+            str(logs),
+            "--no-progress",
+        ]
+    )
     assert code == 0 and any(logs.rglob("events.out.tfevents.*"))

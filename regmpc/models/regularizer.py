@@ -40,16 +40,20 @@ class WindowRegularizer(nn.Module):
         batch_size: int = 256,
         learning_rate: float = 1e-3,
         progress: bool = False,
+        fit_normalizer: bool = True,
     ) -> dict[str, float]:
         """Fit on replay windows (N, w, O + A) in environment units (actions scaled).
 
         The training settings apply to learned regularisers (the DAE); closed-form ones ignore them.
+        ``fit_normalizer=False`` keeps the current standardisation (identity unless set), for data
+        already in a model's scaled units.
 
         :return: training metrics, at least ``loss``.
         """
         if windows.dim() != 3 or windows.shape[1:] != (self.window, self.pair_dim):
             raise ValueError(f"Expected windows of shape (N, {self.window}, {self.pair_dim}), got {tuple(windows.shape)}.")
-        self.normalizer.fit(windows.reshape(-1, self.pair_dim))
+        if fit_normalizer:
+            self.normalizer.fit(windows.reshape(-1, self.pair_dim))
         normalized = self.normalizer.normalize(windows).reshape(len(windows), self.window_dim)
         return self._fit_normalized(normalized, epochs, batch_size, learning_rate, progress)
 

@@ -1,0 +1,178 @@
+"""Recurrent dynamics model for partially observed plants: an LSTM over the measurement and control
+history with a linear readout predicting the next measurements (Boney et al. 2019, appendix A)."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import torch
+from torch import nn
+from tqdm.auto import tqdm
+
+SCALINGS = ("derivative", "standard")
+
+
+class RecurrentDynamics(nn.Module):
+    """One-layer LSTM (default 80 units) + linear readout: ``o_{t+1} = o_t + readout(h_t)`` in scaled units.
+
+    With ``scaling="derivative"`` (the paper's option) each measured variable is divided by the
+    standard deviation of its one-step changes (times one common factor that gives the scaled
+    values unit spread on average), so slow and fast variables weigh the same in the loss;
+    ``"standard"`` divides by each variable's standard deviation. Controls are standardised.
+
+    :param obs_dim: measurements O. :param act_dim: controls A.
+    """
+
+    obs_mean: torch.Tensor
+    obs_scale: torch.Tensor
+    act_mean: torch.Tensor
+    act_scale: torch.Tensor
+
+    def __init__(self, obs_dim: int, act_dim: int, hidden_size: int = 80, num_layers: int = 1, scaling: str = "derivative"):
+        super().__init__()
+        if scaling not in SCALINGS:
+            raise ValueError(f"Unknown scaling {scaling!r}; choose one of {', '.join(SCALINGS)}.")
+        self.obs_dim, self.act_dim, self.scaling = obs_dim, act_dim, scaling
+        self.lstm = nn.LSTM(obs_dim + act_dim, hidden_size, num_layers, batch_first=True)
+        self.readout = nn.Linear(hidden_size, obs_dim)
+        for name, size in (("obs_mean", obs_dim), ("obs_scale", obs_dim), ("act_mean", act_dim), ("act_scale", act_dim)):
+            self.register_buffer(name, torch.zeros(size) if name.endswith("mean") else torch.ones(size))
+
+    # ------------------------------------------------------------------ scaled units
+    def scale_obs(self, obs: torch.Tensor) -> torch.Tensor:
+        return (obs - self.obs_mean) / self.obs_scale
+
+    def unscale_obs(self, scaled: torch.Tensor) -> torch.Tensor:
+        return scaled * self.obs_scale + self.obs_mean
+
+    def scale_act(self, action: torch.Tensor) -> torch.Tensor:
+        return (action - self.act_mean) / self.act_scale
+
+    def unscale_act(self, scaled: torch.Tensor) -> torch.Tensor:
+        return scaled * self.act_scale + self.act_mean
+
+    @torch.no_grad()
+    def fit_scaling(self, observations: torch.Tensor, actions: torch.Tensor) -> None:
+        """Scaling statistics from episodes ``observations`` (N, T + 1, O) and ``actions`` (N, T, A)."""
+        flat_obs = observations.reshape(-1, self.obs_dim)
+        self.obs_mean.copy_(flat_obs.mean(0))
+        value_spread = flat_obs.std(0).clamp_min(1e-8)
+        if self.scaling == "standard":
+            spread = value_spread
+        else:
+            # Equal std of every variable's one-step change; one common factor then gives the scaled
+            # values unit spread on average, so slow variables do not end up in the thousands.
+            spread = (observations[:, 1:] - observations[:, :-1]).reshape(-1, self.obs_dim).std(0).clamp_min(1e-8)
+            spread = spread * (value_spread / spread).mean()
+        self.obs_scale.copy_(spread)
+        flat_act = actions.reshape(-1, self.act_dim)
+        self.act_mean.copy_(flat_act.mean(0))
+        act_spread = flat_act.std(0)
+        self.act_scale.copy_(torch.where(act_spread > 1e-8, act_spread, torch.ones_like(act_spread)))
+
+    # ------------------------------------------------------------------ prediction
+    def step_scaled(
+        self, obs: torch.Tensor, action: torch.Tensor, state: tuple[torch.Tensor, torch.Tensor] | None
+    ) -> tuple[torch.Tensor, tuple[torch.Tensor, torch.Tensor]]:
+        """One step in scaled units: (B, O), (B, A) -> next (B, O) and the LSTM state ((L, B, H) each).
+
+        The cell is written out with the LSTM's own weights: stepping ``nn.LSTM`` one sample at a
+        time makes back-propagation through a 300-step rollout about 20 times slower on CPU.
+        """
+        layers = self.lstm.num_layers
+        if state is None:
+            zeros = obs.new_zeros(layers, obs.shape[0], self.lstm.hidden_size)
+            state = (zeros, zeros)
+        x = torch.cat([obs, action], -1)
+        hidden, cell = [], []
+        for layer in range(layers):
+            gates = torch.addmm(
+                getattr(self.lstm, f"bias_ih_l{layer}") + getattr(self.lstm, f"bias_hh_l{layer}"),
+                x,
+                getattr(self.lstm, f"weight_ih_l{layer}").T,
+            )
+            gates = gates + state[0][layer] @ getattr(self.lstm, f"weight_hh_l{layer}").T
+            input_gate, forget_gate, candidate, output_gate = gates.chunk(4, -1)
+            c = torch.sigmoid(forget_gate) * state[1][layer] + torch.sigmoid(input_gate) * torch.tanh(candidate)
+            x = torch.sigmoid(output_gate) * torch.tanh(c)
+            hidden.append(x)
+            cell.append(c)
+        return obs + self.readout(x), (torch.stack(hidden), torch.stack(cell))
+
+    def rollout(self, history_obs: torch.Tensor, history_actions: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+        """Free-running prediction in environment units.
+
+        :param history_obs: (B, T0 + 1, O) measured so far; the last row is the current measurement.
+        :param history_actions: (B, T0, A) the controls applied between them (T0 may be 0).
+        :param actions: (B, H, A) future controls.
+        :return: (B, H, O) imagined measurements after each future control.
+        """
+        scaled_history = self.scale_obs(history_obs)
+        state = None
+        if history_actions.shape[1] > 0:
+            pairs = torch.cat([scaled_history[:, :-1], self.scale_act(history_actions)], -1)
+            _, state = self.lstm(pairs, state)
+        obs = scaled_history[:, -1]
+        predictions = []
+        for action in self.scale_act(actions).unbind(1):
+            obs, state = self.step_scaled(obs, action, state)
+            predictions.append(obs)
+        return self.unscale_obs(torch.stack(predictions, 1))
+
+    # ------------------------------------------------------------------ training
+    def fit(
+        self,
+        observations: torch.Tensor,
+        actions: torch.Tensor,
+        epochs: int = 30,
+        window: int = 50,
+        batch_size: int = 256,
+        learning_rate: float = 1e-3,
+        val_fraction: float = 0.1,
+        progress: bool = False,
+        generator: torch.Generator | None = None,
+    ) -> dict[str, float]:
+        """One-step-ahead MSE (scaled units) on windows of ``window`` steps cut from whole episodes.
+
+        :param observations: (N, T + 1, O) episodes of measurements; :param actions: (N, T, A).
+        :return: ``train_mse`` (last epoch), ``val_mse`` (held-out episodes), ``seconds``.
+        """
+        started = time.perf_counter()
+        n_episodes, steps = actions.shape[:2]
+        window = min(window, steps)
+        self.fit_scaling(observations, actions)
+        order = torch.randperm(n_episodes, generator=generator)
+        n_val = int(n_episodes * val_fraction) if n_episodes >= 10 else 0
+        inputs = torch.cat([self.scale_obs(observations[:, :-1]), self.scale_act(actions)], -1)
+        targets = self.scale_obs(observations[:, 1:])
+        starts = np.arange(0, steps - window + 1, window // 2)
+        train_episodes, val_episodes = order[n_val:], order[:n_val]
+        crops = torch.tensor([(e, s) for e in train_episodes.tolist() for s in starts])
+        optimizer = torch.optim.Adam(self.parameters(), lr=learning_rate)
+        offsets = torch.arange(window)
+
+        def loss_of(episodes: torch.Tensor, begin: torch.Tensor) -> torch.Tensor:
+            index = begin[:, None] + offsets
+            x = inputs[episodes[:, None], index]
+            y = targets[episodes[:, None], index]
+            output, _ = self.lstm(x)
+            return ((x[..., : self.obs_dim] + self.readout(output) - y) ** 2).mean()
+
+        train_mse = float("nan")
+        with torch.enable_grad():
+            for _ in tqdm(range(epochs), desc="LSTM", disable=not progress, leave=False):
+                shuffled = crops[torch.randperm(len(crops), generator=generator)]
+                losses = []
+                for batch in shuffled.split(batch_size):
+                    loss = loss_of(batch[:, 0], batch[:, 1])
+                    optimizer.zero_grad(set_to_none=True)
+                    loss.backward()
+                    optimizer.step()
+                    losses.append(loss.item())
+                train_mse = float(np.mean(losses))
+        val_mse = float("nan")
+        if n_val:
+            with torch.no_grad():
+                val_mse = float(loss_of(val_episodes.repeat_interleave(len(starts)), torch.tensor(starts).repeat(n_val)))
+        return {"train_mse": train_mse, "val_mse": val_mse, "seconds": time.perf_counter() - started}

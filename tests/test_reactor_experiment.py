@@ -1,0 +1,43 @@
+"""The reactor experiment end to end on a tiny budget (the real run is recorded in BENCHMARKS.md)."""
+
+import json
+
+import numpy as np
+
+from regmpc.cli import main
+from regmpc.reactor_experiment import VARIANTS, settling_hours
+
+
+def test_settling_time():
+    product = np.array([100.0, 120.0, 129.5, 131.5, 129.8, 130.2, 130.1])
+    assert settling_hours(product) == 0.1 * 4  # within 1 of 130 from index 4 on
+    assert settling_hours(np.full(5, 130.0)) == 0.0
+    assert settling_hours(np.array([130.0, 100.0])) == float("inf")
+
+
+def test_reactor_command_writes_figure_table_and_results(tmp_path, capsys):
+    output = tmp_path / "reactor"
+    arguments = [
+        "reactor",
+        "--plants",
+        "20",
+        "--iterations",
+        "5",
+        "--lstm-epochs",
+        "2",
+        "--dae-epochs",
+        "1",
+        "--output",
+        str(output),
+        "--no-progress",
+    ]
+    assert main(arguments) == 0
+    results = json.loads((output / "reactor_results.json").read_text())
+    assert set(results["table"]) == set(VARIANTS)
+    pi = results["table"]["PI strategy"]
+    assert pi["hours_to_F4_within_1"] > 10 and not pi["crossed_3000_kPa"]  # the PI strategy is slow but safe
+    table = (output / "reactor_table.md").read_text()
+    assert all(name in table for name in VARIANTS)
+    png = (output / "reactor_figure1.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20_000
+    assert "4/4 executing on the real plant" in capsys.readouterr().out
