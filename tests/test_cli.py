@@ -123,54 +123,18 @@ def test_bad_input_gets_one_clear_line(arguments, message, trained, workspace, c
     assert len(err) == 1 and err[0].startswith("regmpc: error:") and message in err[0]
 
 
+ZOO_TRAIN = ["zoo", "train", "--algo", "regmpc", "--env", "Pendulum-v1", "-conf", "tiny.yml", "-f", "logs", "--eval-freq", "100", "--eval-episodes", "1", "--seed"]
+
+
 def test_zoo_train_enjoy_and_plots(workspace, monkeypatch, capsys):
     monkeypatch.chdir(workspace)
-    code = main(
-        [
-            "zoo",
-            "train",
-            "--algo",
-            "regmpc",
-            "--env",
-            "Pendulum-v1",
-            "-conf",
-            "tiny.yml",
-            "-f",
-            "logs",
-            "--eval-freq",
-            "100",
-            "--eval-episodes",
-            "1",
-            "--seed",
-            "1",
-        ]
-    )
-    assert code == 0
+    assert main([*ZOO_TRAIN, "1"]) == 0
     run = workspace / "logs" / "regmpc" / "Pendulum-v1_1"
     for name in ("0.monitor.csv", "evaluations.npz", "best_model.zip", "Pendulum-v1.zip", "Pendulum-v1/config.yml"):
         assert (run / name).exists(), name
     assert main(["zoo", "enjoy", "--algo", "regmpc", "--env", "Pendulum-v1", "-f", "logs", "-n", "210", "--no-render"]) == 0
     assert "Mean reward" in capsys.readouterr().out
-    main(
-        [
-            "zoo",
-            "train",
-            "--algo",
-            "regmpc",
-            "--env",
-            "Pendulum-v1",
-            "-conf",
-            "tiny.yml",
-            "-f",
-            "logs",
-            "--eval-freq",
-            "100",
-            "--eval-episodes",
-            "1",
-            "--seed",
-            "2",
-        ]
-    )
+    assert main([*ZOO_TRAIN, "2"]) == 0  # a second seed, for the spread
     figure = workspace / "curves.png"
     assert (
         main(["plot", "curves", "--log-folder", "logs", "--env", "Pendulum-v1", "--algos", "regmpc", "-o", str(figure)]) == 0
