@@ -123,7 +123,8 @@ def test_bad_input_gets_one_clear_line(arguments, message, trained, workspace, c
     assert len(err) == 1 and err[0].startswith("regmpc: error:") and message in err[0]
 
 
-ZOO_TRAIN = ["zoo", "train", "--algo", "regmpc", "--env", "Pendulum-v1", "-conf", "tiny.yml", "-f", "logs", "--eval-freq", "100", "--eval-episodes", "1", "--seed"]
+ZOO_TRAIN = ["zoo", "train", "--algo", "regmpc", "--env", "Pendulum-v1", "-conf", "tiny.yml"]
+ZOO_TRAIN += ["-f", "logs", "--eval-freq", "100", "--eval-episodes", "1", "--seed"]
 
 
 def test_zoo_train_enjoy_and_plots(workspace, monkeypatch, capsys):
