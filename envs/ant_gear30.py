@@ -11,6 +11,7 @@ from __future__ import annotations
 from importlib import resources
 from typing import Any
 
+import numpy as np
 from gymnasium.envs.mujoco.ant_v5 import AntEnv
 
 GEAR = 30.0
@@ -27,3 +28,11 @@ class AntGear30Env(AntEnv):
     def __init__(self, **kwargs: Any) -> None:
         kwargs.setdefault("xml_file", asset_path("ant_gear30.xml"))
         super().__init__(**kwargs)
+
+    def step(self, action: np.ndarray):  # type: ignore[override]
+        """Ant-v5's step, after rejecting non-finite actions (MuJoCo would turn them into a NaN state)
+        and clipping to [-1, 1] (the motors' control range)."""
+        command = np.asarray(action, dtype=np.float64)
+        if not np.isfinite(command).all():
+            raise ValueError(f"regmpc/AntGear30-v5 got a non-finite action {command.tolist()}; actions are finite, in [-1, 1].")
+        return super().step(np.clip(command, -1.0, 1.0))

@@ -1,6 +1,7 @@
 """Every project environment: registered by `import regmpc`, and RegularizedMPC trains on it as is."""
 
 import gymnasium as gym
+import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env as gym_check_env
 from regmpc_envs import ENVIRONMENTS
@@ -20,6 +21,9 @@ def test_ant_gear30_is_ant_v5_with_gear_30():
     assert env.observation_space.shape == (105,) and env.spec.max_episode_steps == 1000
     assert env.unwrapped.model.nbody == reference.unwrapped.model.nbody
     gym_check_env(gym.make("regmpc/AntGear30-v5").unwrapped, skip_render_check=True)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="AntGear30-v5.*non-finite"):
+        env.step(np.full(8, np.nan))
     sb3_check_env(gym.make("regmpc/AntGear30-v5"), warn=False)
 
 
