@@ -61,6 +61,9 @@ def atomic_destination(path: pathlib.Path) -> Iterator[pathlib.Path]:
     os.close(handle)
     try:
         yield pathlib.Path(temporary)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(temporary, 0o666 & ~umask)  # mkstemp makes 0600; a saved file gets the usual permissions
         os.replace(temporary, path)
     finally:
         with contextlib.suppress(FileNotFoundError):

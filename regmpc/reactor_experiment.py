@@ -73,7 +73,10 @@ def pi_on_model(model: RecurrentDynamics, history: tuple[torch.Tensor, torch.Ten
 
 
 def run_on_plant(controls: np.ndarray | None) -> dict[str, np.ndarray]:
-    """Scenario II on the real plant: the given controls open-loop, or the PI strategy when None."""
+    """Scenario II on the real plant: the given controls open-loop, or the PI strategy when None.
+
+    Stops at a shutdown (P >= 3000 kPa); ``controls`` are the ones applied, ``planned`` the whole plan.
+    """
     env = TwoPhaseReactorEnv("production_change")
     obs, _ = env.reset(seed=0)
     controller, state = MultiloopPI(env=env), None
@@ -88,7 +91,8 @@ def run_on_plant(controls: np.ndarray | None) -> dict[str, np.ndarray]:
         applied.append(np.asarray(action, dtype=np.float64))
         if terminated:
             break
-    return {"observations": np.array(observations), "controls": np.array(applied)}
+    planned = np.array(applied) if controls is None else np.asarray(controls, dtype=np.float64)
+    return {"observations": np.array(observations), "controls": np.array(applied), "planned": planned}
 
 
 def settling_hours(product: np.ndarray, target: float = 130.0, tolerance: float = 1.0) -> float:
@@ -218,10 +222,16 @@ def plot_figure1(runs: dict, imagination: dict, path: pathlib.Path) -> pathlib.P
                 axis.axhline(SHUTDOWN_PRESSURE, color="r", linewidth=0.8)
             axis.set_ylabel(label)
         for valve, valve_name in enumerate(("feed 1", "feed 2", "purge")):
-            axes[3, column].plot(0.1 * np.arange(len(real["controls"])), real["controls"][:, valve], label=valve_name)
-        axes[3, column].set_ylabel("valve (%)")
+            axes[3, column].plot(0.1 * np.arange(len(real["planned"])), real["planned"][:, valve], label=valve_name)
+        if len(real["controls"]) < len(real["planned"]):
+            shutdown = 0.1 * len(real["controls"])
+            for axis in axes[:, column]:
+                axis.axvline(shutdown, color="r", linestyle=":", linewidth=1.0)
+            axes[0, column].set_title(f"{name} (shutdown at {shutdown:.1f} h)")
+        axes[3, column].set_ylabel("planned valve command (%)" if column else "valve command (%)")
         axes[3, column].set_xlabel("time (h)")
-        axes[0, column].set_title(name)
+        if not axes[0, column].get_title():
+            axes[0, column].set_title(name)
     axes[0, 0].legend(fontsize=8)
     axes[3, 0].legend(fontsize=8)
     return _save(figure, path)

@@ -258,6 +258,7 @@ def test_failed_save_keeps_the_old_file(tmp_path, monkeypatch):
         agent.save(path)
     monkeypatch.undo()
     assert path.read_bytes() == before
+    assert path.stat().st_mode & 0o044  # readable by others, as files written under a usual umask are
     assert sorted(p.name for p in tmp_path.iterdir()) == ["agent.zip"]
 
 
