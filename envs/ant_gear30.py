@@ -34,5 +34,7 @@ class AntGear30Env(AntEnv):
         and clipping to [-1, 1] (the motors' control range)."""
         command = np.asarray(action, dtype=np.float64)
         if not np.isfinite(command).all():
-            raise ValueError(f"regmpc/AntGear30-v5 got a non-finite action {command.tolist()}; actions are finite, in [-1, 1].")
+            raise ValueError(
+                f"regmpc/AntGear30-v5 got a non-finite action {command.tolist()}; actions are finite, in [-1, 1]."
+            )
         return super().step(np.clip(command, -1.0, 1.0))

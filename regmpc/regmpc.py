@@ -23,6 +23,7 @@ from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedul
 from regmpc.archive import ARCHIVE_MARKER, check_agent_archive, save_atomically
 from regmpc.buffers import EpisodeReplayBuffer
 from regmpc.policies import MPCPolicy
+from regmpc.reporting import episode_row
 from regmpc.rewards import get_reward_spec
 
 SelfRegularizedMPC = TypeVar("SelfRegularizedMPC", bound="RegularizedMPC")
@@ -159,8 +160,11 @@ class RegularizedMPC(OffPolicyAlgorithm):
         self._episode_log: list[dict[str, list[float]]] = []
         if self.env is not None:
             self._check_spaces()
-            self.env_id = self._detect_env_id()
-            episode_length = self._episode_length()
+            spec = self._env_spec()
+            self.env_id = spec.id if spec is not None else None
+            episode_length = (
+                int(spec.max_episode_steps) if spec is not None and spec.max_episode_steps else DEFAULT_EPISODE_LENGTH
+            )
             self.learning_starts = episode_length if learning_starts is None else learning_starts
             if self.n_envs > 1:
                 self.train_freq = (episode_length, "step")  # SB3 allows episodic training with one env only
@@ -186,22 +190,13 @@ class RegularizedMPC(OffPolicyAlgorithm):
                     f"{type(space).__name__}. Flatten it or wrap the environment to give a Box space."
                 )
 
-    def _detect_env_id(self) -> str | None:
+    def _env_spec(self) -> Any:
+        """The first environment's Gymnasium spec (id, step limit), or None for an unregistered one."""
         assert self.env is not None
         try:
-            spec = self.env.get_attr("spec", [0])[0]
+            return self.env.get_attr("spec", [0])[0]
         except (AttributeError, IndexError):
             return None
-        return spec.id if spec is not None else None
-
-    def _episode_length(self) -> int:
-        assert self.env is not None
-        try:
-            spec = self.env.get_attr("spec", [0])[0]
-            limit = spec.max_episode_steps if spec is not None else None
-        except (AttributeError, IndexError):
-            limit = None
-        return int(limit) if limit else DEFAULT_EPISODE_LENGTH
 
     def _known_reward(self) -> tuple[Any, Any] | None:
         """(reward_fn, termination_fn) the environment provides, else the registry's for its id."""
@@ -367,25 +362,8 @@ class RegularizedMPC(OffPolicyAlgorithm):
                     values.clear()
 
     def _record_episode(self, log: dict[str, list[float]]) -> None:
-        """Log an episode: its return and length, whether it was planned, the mean planning time, and
-        the imagined H-step return of each executed plan beside the real return of the H steps
-        that followed (over steps with H real steps after them). Also kept in ``episode_history``."""
-        row: dict[str, float] = {
-            "timesteps": float(self.num_timesteps),
-            "episode": float(len(self.episode_history) + 1),
-            "ep_return": float(np.sum(log["rewards"])),
-            "ep_length": float(len(log["rewards"])),
-            "planned_steps": float(len(log["imagined_return"])),
-            "n_fits": float(self.n_model_fits),
-        }
-        if log["imagined_return"]:
-            row["plan_ms"] = 1000.0 * float(np.mean(log["plan_seconds"]))
-            # Planning starts mid-episode right after the first fit; plans align with the episode's last steps.
-            rewards = np.asarray(log["rewards"])[-len(log["imagined_return"]) :]
-            if len(rewards) >= self.horizon:
-                real = np.convolve(rewards, np.ones(self.horizon), mode="valid")
-                row["imagined_return"] = float(np.mean(log["imagined_return"][: len(real)]))
-                row["real_return_over_horizon"] = float(real.mean())
+        """Log a finished episode's statistics (see ``reporting.episode_row``); kept in ``episode_history``."""
+        row = episode_row(log, self.horizon, self.num_timesteps, len(self.episode_history) + 1, self.n_model_fits)
         row.update({f"last_fit_{key}": value for key, value in self.last_fit_metrics.items()})
         self.episode_history.append(row)
         for key in ("ep_return", "plan_ms", "imagined_return", "real_return_over_horizon"):

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 from tqdm.auto import tqdm
 
@@ -16,6 +17,32 @@ COLUMNS = (
     ("last_fit_model_val_mse", "model val", "{:>9.4f}"),
     ("plan_ms", "plan ms", "{:>8.1f}"),
 )
+
+
+def episode_row(log: dict[str, list[float]], horizon: int, timesteps: int, episode: int, n_fits: int) -> dict[str, float]:
+    """One training episode in numbers: return, length, planned steps, mean planning time, and the
+    imagined H-step return of each executed plan beside the real return of the H steps that
+    followed (over the steps with H real steps after them).
+
+    :param log: the episode's per-step ``rewards``, and for planned steps ``imagined_return`` and
+        ``plan_seconds`` (planning starts mid-episode after the first fit: they align with the end).
+    """
+    row = {
+        "timesteps": float(timesteps),
+        "episode": float(episode),
+        "ep_return": float(np.sum(log["rewards"])),
+        "ep_length": float(len(log["rewards"])),
+        "planned_steps": float(len(log["imagined_return"])),
+        "n_fits": float(n_fits),
+    }
+    if log["imagined_return"]:
+        row["plan_ms"] = 1000.0 * float(np.mean(log["plan_seconds"]))
+        rewards = np.asarray(log["rewards"])[-len(log["imagined_return"]) :]
+        if len(rewards) >= horizon:
+            real = np.convolve(rewards, np.ones(horizon), mode="valid")
+            row["imagined_return"] = float(np.mean(log["imagined_return"][: len(real)]))
+            row["real_return_over_horizon"] = float(real.mean())
+    return row
 
 
 def format_row(row: dict[str, float]) -> str:

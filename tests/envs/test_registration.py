@@ -22,7 +22,7 @@ def test_ant_gear30_is_ant_v5_with_gear_30():
     assert env.unwrapped.model.nbody == reference.unwrapped.model.nbody
     gym_check_env(gym.make("regmpc/AntGear30-v5").unwrapped, skip_render_check=True)
     env.reset(seed=0)
-    with pytest.raises(ValueError, match="AntGear30-v5.*non-finite"):
+    with pytest.raises(ValueError, match=r"AntGear30-v5.*non-finite"):
         env.step(np.full(8, np.nan))
     sb3_check_env(gym.make("regmpc/AntGear30-v5"), warn=False)
 
