@@ -6,6 +6,8 @@ Independent of regmpc: ``register_envs()`` adds every id under the ``regmpc/`` n
 
 from __future__ import annotations
 
+from importlib import resources
+
 import gymnasium as gym
 
 # id -> (entry point, max_episode_steps)
@@ -23,3 +25,8 @@ def register_envs() -> None:
     for env_id, (entry_point, max_steps) in ENVIRONMENTS.items():
         if env_id not in gym.registry:
             gym.register(id=env_id, entry_point=entry_point, max_episode_steps=max_steps)
+
+
+def asset_path(name: str) -> str:
+    """Absolute path of a MuJoCo model shipped in this package's assets/ folder (inside the wheel)."""
+    return str(resources.files("regmpc_envs").joinpath("assets").joinpath(name))

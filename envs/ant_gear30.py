@@ -8,18 +8,13 @@ zero 6 dropped). The paper's 111 is the v2/v3 layout, which kept those 6 zeros a
 
 from __future__ import annotations
 
-from importlib import resources
 from typing import Any
 
 import numpy as np
 from gymnasium.envs.mujoco.ant_v5 import AntEnv
+from regmpc_envs import asset_path
 
 GEAR = 30.0
-
-
-def asset_path(name: str) -> str:
-    """Absolute path of a MuJoCo model shipped in this package's assets/ folder."""
-    return str(resources.files("regmpc_envs").joinpath("assets").joinpath(name))
 
 
 class AntGear30Env(AntEnv):

@@ -16,7 +16,7 @@ import numpy as np
 import torch
 from gymnasium import spaces
 from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
-from regmpc_envs.ant_gear30 import asset_path
+from regmpc_envs import asset_path
 from regmpc_envs.kinematics import site_position_fn
 
 POLE_LENGTH = 0.6
