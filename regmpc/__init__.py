@@ -5,9 +5,10 @@ Importing it registers the project's Gymnasium environments.
 
 import regmpc_envs
 
+from regmpc.pets import PETS
 from regmpc.policies import MlpPolicy, MPCPolicy
 from regmpc.regmpc import RegularizedMPC, __version__
 
 regmpc_envs.register_envs()
 
-__all__ = ["MPCPolicy", "MlpPolicy", "RegularizedMPC", "__version__"]
+__all__ = ["PETS", "MPCPolicy", "MlpPolicy", "RegularizedMPC", "__version__"]

@@ -56,7 +56,7 @@ def _project_ids() -> list[str]:
 
 # ----------------------------------------------------------------------------- saved agents
 def saved_algorithm(path: str | pathlib.Path) -> str:
-    """Which algorithm saved the archive: "regmpc", "sac", "td3" or "ppo" (PPO and A2C share SB3's
+    """Which algorithm saved the archive: "regmpc", "pets", "sac", "td3" or "ppo" (PPO and A2C share SB3's
     on-policy policies and read as "ppo").
 
     :raises FileNotFoundError, ValueError: not a file, or not a Stable-Baselines3 archive.
@@ -69,8 +69,8 @@ def saved_algorithm(path: str | pathlib.Path) -> str:
             data = json.loads(archive.read("data"))
     except (zipfile.BadZipFile, KeyError, json.JSONDecodeError) as error:
         raise ValueError(f"{path} is not a saved agent (not a Stable-Baselines3 zip archive).") from error
-    if data.get("algorithm") == "RegularizedMPC":
-        return "regmpc"
+    if data.get("algorithm") in ("RegularizedMPC", "PETS"):
+        return {"RegularizedMPC": "regmpc", "PETS": "pets"}[data["algorithm"]]
     module = data.get("policy_class", {}).get("__module__", "")
     for name in ("sac", "td3"):
         if f".{name}." in module:
@@ -85,10 +85,10 @@ def load_agent(path: str | pathlib.Path, algo: str | None, env: gym.Env | None =
     found = saved_algorithm(path)
     if algo is not None and algo != found:
         raise ValueError(f"{path} was saved by {found}, not {algo}: pass --algo {found}.")
-    if found == "regmpc":
-        from regmpc import RegularizedMPC
+    if found in ("regmpc", "pets"):
+        from regmpc import PETS, RegularizedMPC
 
-        return RegularizedMPC.load(path, env=env)
+        return (RegularizedMPC if found == "regmpc" else PETS).load(path, env=env)
     import stable_baselines3
 
     return getattr(stable_baselines3, found.upper()).load(path, env=env)
@@ -214,7 +214,9 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate_parser.add_argument("path", help="saved agent (.zip)")
     evaluate_parser.add_argument("--env", required=True)
     evaluate_parser.add_argument("--episodes", type=int, default=5)
-    evaluate_parser.add_argument("--algo", choices=("regmpc", *BASELINES), help="check the file was saved by this algorithm")
+    evaluate_parser.add_argument(
+        "--algo", choices=("regmpc", "pets", *BASELINES), help="check the file was saved by this algorithm"
+    )
     evaluate_parser.add_argument("--video", help="folder for mp4 videos of the episodes (headless)")
     evaluate_parser.add_argument("--json", help="write mean, std and per-episode returns here")
     evaluate_parser.add_argument("--seed", type=int, default=0)

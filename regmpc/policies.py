@@ -15,8 +15,9 @@ from torch import nn
 
 from regmpc.buffers import EpisodeReplayBuffer
 from regmpc.models import DenoisingAutoencoder, GaussianDensity, ProbabilisticDynamics, WindowRegularizer
-from regmpc.planning import PLANNERS, AdamPlanner, CEMPlanner, Planner, TrajectoryObjective
-from regmpc.planning.objective import RewardFn, TerminationFn
+from regmpc.models.propagation import check_propagation, particle_step
+from regmpc.planning import PLANNERS, AdamPlanner, CEMPlanner, Objective, Planner, TrajectoryObjective
+from regmpc.planning.objective import ParticleObjective, RewardFn, TerminationFn
 
 REGULARIZERS = ("dae", "gaussian", "none")
 DEFAULT_ITERATIONS = {"cem": 5, "adam": 10}
@@ -100,8 +101,12 @@ class MPCPolicy(BasePolicy):
         n_restarts: int = 5,
         cem_init_iterations: int = 0,
         exploration_noise_std: float = 0.0,
+        n_particles: int = 1,
+        propagation: str = "expectation",
     ) -> None:
         super().__init__(observation_space, action_space, squash_output=True)
+        check_propagation(propagation, n_particles, ensemble_size)
+        self.n_particles, self.propagation = n_particles, propagation
         assert isinstance(observation_space, spaces.Box) and isinstance(action_space, spaces.Box)
         if horizon < 1:
             raise ValueError(f"horizon must be at least 1, got {horizon}.")
@@ -153,6 +158,8 @@ class MPCPolicy(BasePolicy):
             horizon=self.horizon,
             planner_iterations=self.planner_settings["iterations"],
             exploration_noise_std=self.exploration_noise_std,
+            n_particles=self.n_particles,
+            propagation=self.propagation,
             **{k: v for k, v in self.planner_settings.items() if k != "iterations"},
         )
         return data
@@ -162,17 +169,18 @@ class MPCPolicy(BasePolicy):
         """Scaled actions in [-1, 1] -> the environment's units."""
         return self.action_low + (scaled_action + 1.0) * 0.5 * (self.action_high - self.action_low)
 
-    def objective(self, start_obs: torch.Tensor) -> TrajectoryObjective:
-        """The regularised objective over scaled action sequences from ``start_obs`` (B, O)."""
-        return TrajectoryObjective(
-            start_obs,
-            self.dynamics.mean_step(),
-            self.reward_fn,
-            self.termination_fn,
-            self.regularizer,
-            self.reg_weight,
-            self.env_action,
+    def objective(self, start_obs: torch.Tensor) -> Objective:
+        """The regularised objective over scaled action sequences from ``start_obs`` (B, O).
+
+        A single network plans on its mean prediction; an ensemble propagates ``n_particles``
+        particles per candidate (``propagation``) and the objective averages over them.
+        """
+        single_mean = self.ensemble_size == 1 and self.propagation == "expectation"
+        step = self.dynamics.mean_step() if single_mean else particle_step(self.dynamics, self.propagation, self.n_particles)
+        objective = TrajectoryObjective(
+            start_obs, step, self.reward_fn, self.termination_fn, self.regularizer, self.reg_weight, self.env_action
         )
+        return ParticleObjective(objective, self.n_particles) if self.n_particles > 1 else objective
 
     def plan(self, obs: torch.Tensor, initial_plan: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any]]:
         """Optimise plans for a batch of observations.

@@ -69,6 +69,10 @@ class RegularizedMPC(OffPolicyAlgorithm):
         registered for its id (``regmpc.rewards``), else the model learns the reward (with a warning).
     :param termination_fn: ``(obs, action, next_obs) -> bool``; no reward after imagined termination.
     :param exploration_noise_std: Gaussian noise on the scaled first action when not deterministic.
+    :param ensemble_size: dynamics networks (1: the paper's single model; PETS: 5, bootstrapped).
+    :param n_particles: particles per candidate for an ensemble (PETS: 20).
+    :param propagation: "expectation" (the members' mean; a single model's mean), "ts_inf" (each
+        particle keeps one member for the whole horizon) or "ts1" (members reshuffled every step).
     :param policy_kwargs: ``net_arch`` (dynamics hidden sizes, default [200, 200, 200]),
         ``dae_net_arch``, ``activation_fn`` (default SiLU / swish).
     """
@@ -105,6 +109,9 @@ class RegularizedMPC(OffPolicyAlgorithm):
         reward_fn: Any = None,
         termination_fn: Any = None,
         exploration_noise_std: float = 0.0,
+        ensemble_size: int = 1,
+        n_particles: int = 1,
+        propagation: str = "expectation",
         replay_buffer_kwargs: dict[str, Any] | None = None,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -150,6 +157,7 @@ class RegularizedMPC(OffPolicyAlgorithm):
         self.dae_epochs, self.model_epochs, self.model_val_fraction = dae_epochs, model_epochs, model_val_fraction
         self.reward_fn, self.termination_fn = reward_fn, termination_fn
         self.exploration_noise_std = exploration_noise_std
+        self.ensemble_size, self.n_particles, self.propagation = ensemble_size, n_particles, propagation
         self.algorithm = type(self).__name__
         setattr(self, ARCHIVE_MARKER, __version__)
         self.n_model_fits = 0
@@ -229,6 +237,9 @@ class RegularizedMPC(OffPolicyAlgorithm):
             n_restarts=self.n_restarts,
             cem_init_iterations=self.cem_init_iterations,
             exploration_noise_std=self.exploration_noise_std,
+            ensemble_size=self.ensemble_size,
+            n_particles=self.n_particles,
+            propagation=self.propagation,
         )
 
     def _setup_model(self) -> None:

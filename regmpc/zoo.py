@@ -12,9 +12,10 @@ import runpy
 import sys
 from typing import Any
 
+from regmpc.pets import PETS
 from regmpc.regmpc import RegularizedMPC
 
-ZOO_ALGORITHMS = ("regmpc", "regmpc_adam")
+ZOO_ALGORITHMS: dict[str, type[RegularizedMPC]] = {"regmpc": RegularizedMPC, "regmpc_adam": RegularizedMPC, "pets": PETS}
 ZOO_COMMANDS = ("train", "enjoy", "record-video", "plots")
 
 
@@ -42,12 +43,14 @@ def convert_regmpc_params(sampled_params: dict[str, Any]) -> dict[str, Any]:
 
 
 def register_with_zoo() -> None:
-    """Make "regmpc" and "regmpc_adam" known to rl_zoo3 (training, loading, plots and Optuna)."""
+    """Make "regmpc", "regmpc_adam" and "pets" known to rl_zoo3 (training, loading, plots and Optuna)."""
     import rl_zoo3
     import rl_zoo3.hyperparams_opt as hyperparams_opt
 
-    for name, sampler in zip(ZOO_ALGORITHMS, (sample_regmpc_params, sample_regmpc_adam_params)):
-        rl_zoo3.ALGOS[name] = RegularizedMPC
+    samplers = {"regmpc": sample_regmpc_params, "regmpc_adam": sample_regmpc_adam_params, "pets": sample_regmpc_params}
+    for name, algorithm in ZOO_ALGORITHMS.items():
+        sampler = samplers[name]
+        rl_zoo3.ALGOS[name] = algorithm
         hyperparams_opt.HYPERPARAMS_SAMPLER[name] = sampler
         hyperparams_opt.HYPERPARAMS_CONVERTER[name] = convert_regmpc_params
 

@@ -226,3 +226,10 @@ def test_train_with_tensorboard(workspace):
         ]
     )
     assert code == 0 and any(logs.rglob("events.out.tfevents.*"))
+
+
+def test_zoo_trains_pets(workspace, monkeypatch):
+    monkeypatch.chdir(workspace)
+    arguments = ["zoo", "train", "--algo", "pets", "--env", "Pendulum-v1", "-conf", "tiny.yml", "-f", "pets_logs"]
+    assert main([*arguments, "-params", "ensemble_size:2", "n_particles:4"]) == 0
+    assert (workspace / "pets_logs" / "pets" / "Pendulum-v1_1" / "Pendulum-v1.zip").exists()

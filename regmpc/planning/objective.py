@@ -103,3 +103,26 @@ class TrajectoryObjective:
             "penalty": None if penalty is None else penalty.reshape(n_problems, n_candidates),
         }
         return returns.reshape(n_problems, n_candidates), info
+
+
+class ParticleObjective:
+    """Average return over ``n_particles`` propagated copies of every candidate (PETS).
+
+    Wraps an objective whose step function treats each run of ``n_particles`` consecutive rows as
+    the particles of one candidate; returns, rewards, observations and penalties are averaged.
+    """
+
+    def __init__(self, inner: TrajectoryObjective, n_particles: int) -> None:
+        self.inner, self.n_particles = inner, n_particles
+
+    def __call__(self, actions: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any]]:
+        n_problems, n_candidates = actions.shape[:2]
+        returns, info = self.inner(actions.repeat_interleave(self.n_particles, dim=1))
+
+        def average(value: torch.Tensor | None) -> torch.Tensor | None:
+            if value is None:
+                return None
+            return value.reshape(n_problems, n_candidates, self.n_particles, *value.shape[2:]).mean(2)
+
+        averaged = {key: average(value) for key, value in info.items()}
+        return average(returns), averaged  # type: ignore[return-value]

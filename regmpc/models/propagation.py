@@ -1,0 +1,72 @@
+"""PETS's particle propagation through a probabilistic ensemble (Chua et al. 2018): step functions
+for the planning objective, every member evaluated in one batched computation."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import torch
+
+from regmpc.models.dynamics import ProbabilisticDynamics
+
+PROPAGATIONS = ("ts_inf", "ts1", "expectation")
+
+
+def check_propagation(propagation: str, n_particles: int, ensemble_size: int) -> None:
+    """:raises ValueError: an unknown propagation, or particles the propagation cannot spread over the members."""
+    if propagation not in PROPAGATIONS:
+        raise ValueError(f"Unknown propagation {propagation!r}; choose one of {', '.join(PROPAGATIONS)}.")
+    if n_particles < 1 or ensemble_size < 1:
+        raise ValueError(f"n_particles and ensemble_size must be at least 1, got {n_particles} and {ensemble_size}.")
+    if propagation != "expectation" and n_particles % ensemble_size:
+        raise ValueError(
+            f"{propagation} gives each member the same number of particles: n_particles ({n_particles}) must be "
+            f"a multiple of ensemble_size ({ensemble_size})."
+        )
+
+
+def particle_step(
+    model: ProbabilisticDynamics, propagation: str, n_particles: int
+) -> Callable[[torch.Tensor, torch.Tensor], tuple[torch.Tensor, torch.Tensor | None]]:
+    """A step function over rows grouped by candidate, ``n_particles`` consecutive rows each.
+
+    - "ts_inf": particle p of every candidate always uses member ``p % E`` (TS-infinity);
+      next states are sampled from that member's Gaussian.
+    - "ts1": the particles of each candidate are reassigned to members at random every step.
+    - "expectation": every row moves to the mean of the members' mean predictions (no sampling).
+    """
+    check_propagation(propagation, n_particles, model.ensemble_size)
+    members, obs_dim = model.ensemble_size, model.obs_dim
+
+    def sampled_change(obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """(E, K, .) rows, one block per member -> sampled changes (E, K, out) in env units."""
+        mean, logvar = model._normalized_outputs(torch.cat([obs, action], -1))
+        return model.target_normalizer.denormalize(mean + torch.exp(0.5 * logvar) * torch.randn_like(mean))
+
+    def step(obs: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
+        rows = obs.shape[0]
+        if propagation == "expectation":
+            mean, _ = model._normalized_outputs(torch.cat([obs, action], -1).expand(members, -1, -1))
+            change = model.target_normalizer.denormalize(mean).mean(0)
+        else:
+            order = None
+            if propagation == "ts1":
+                groups = rows // n_particles
+                shuffle = torch.argsort(torch.rand(groups, n_particles, device=obs.device), dim=1)
+                order = (shuffle + n_particles * torch.arange(groups, device=obs.device)[:, None]).reshape(-1)
+                obs, action = obs[order], action[order]
+            # Row r goes to member r % E: reshape (rows / E, E) and put the members first.
+            by_member = sampled_change(
+                obs.reshape(rows // members, members, -1).transpose(0, 1),
+                action.reshape(rows // members, members, -1).transpose(0, 1),
+            )
+            change = by_member.transpose(0, 1).reshape(rows, -1)
+            if order is not None:
+                restored = torch.empty_like(change)
+                restored[order] = change
+                change = restored
+                obs = obs[torch.argsort(order)]
+        next_obs = obs + change[..., :obs_dim]
+        return next_obs, change[..., obs_dim] if model.learn_reward else None
+
+    return step

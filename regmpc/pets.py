@@ -1,0 +1,50 @@
+"""PETS (Chua et al. 2018) as a baseline beside RegularizedMPC: the same agent loop, models, planners
+and rewards, configured as PETS is: a bootstrapped ensemble of probabilistic networks, particles
+propagated by trajectory sampling, CEM, few epochs per episode, no regulariser (add one with
+``regularizer="dae"`` to get the paper's Table 1 combinations)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from stable_baselines3.common.type_aliases import GymEnv
+
+from regmpc.policies import MPCPolicy
+from regmpc.regmpc import RegularizedMPC
+
+
+class PETS(RegularizedMPC):
+    """Probabilistic ensembles with trajectory sampling.
+
+    :param ensemble_size: networks, each trained on its own bootstrap resample (PETS: 5).
+    :param n_particles: particles per candidate sequence (PETS: 20).
+    :param propagation: "ts_inf" (PETS's default), "ts1" or "expectation".
+    :param model_epochs: passes over the data after every episode (PETS: 5).
+    :param regularizer: "none" by default; "dae" or "gaussian" compose with the ensemble.
+
+    Every other keyword is RegularizedMPC's.
+    """
+
+    def __init__(
+        self,
+        policy: str | type[MPCPolicy] | GymEnv = "MlpPolicy",
+        env: GymEnv | str | None = None,
+        ensemble_size: int = 5,
+        n_particles: int = 20,
+        propagation: str = "ts_inf",
+        model_epochs: int = 5,
+        regularizer: str = "none",
+        planner: str = "cem",
+        **kwargs: Any,
+    ) -> None:
+        super().__init__(
+            policy,
+            env,
+            ensemble_size=ensemble_size,
+            n_particles=n_particles,
+            propagation=propagation,
+            model_epochs=model_epochs,
+            regularizer=regularizer,
+            planner=planner,
+            **kwargs,
+        )
