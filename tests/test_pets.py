@@ -58,3 +58,28 @@ def test_save_load_round_trips_the_ensemble(tmp_path):
 
         RegularizedMPC("Pendulum-v1", horizon=3, population_size=8, n_elites=2).save(tmp_path / "regmpc")
         PETS.load(tmp_path / "regmpc")
+
+
+def test_evaluate_command_reads_a_pets_file(tmp_path, capsys):
+    from regmpc.cli import main
+
+    settings = {**SMALL, "horizon": 5, "population_size": 20, "n_elites": 4}
+    PETS(gym.make("Pendulum-v1", max_episode_steps=20), **settings, seed=0).save(tmp_path / "pets.zip")
+    assert (
+        main(
+            [
+                "evaluate",
+                str(tmp_path / "pets.zip"),
+                "--env",
+                "Pendulum-v1",
+                "--algo",
+                "pets",
+                "--episodes",
+                "1",
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
+    assert "mean return" in capsys.readouterr().out
+    assert main(["evaluate", str(tmp_path / "pets.zip"), "--env", "Pendulum-v1", "--algo", "regmpc"]) == 2
