@@ -16,11 +16,20 @@ from torch import nn
 from regmpc.buffers import EpisodeReplayBuffer
 from regmpc.models import DenoisingAutoencoder, GaussianDensity, ProbabilisticDynamics, WindowRegularizer
 from regmpc.models.propagation import check_propagation, particle_step
-from regmpc.planning import PLANNERS, AdamPlanner, CEMPlanner, Objective, Planner, TrajectoryObjective
+from regmpc.planning import (
+    PLANNERS,
+    AdamPlanner,
+    CEMPlanner,
+    MPPIPlanner,
+    Objective,
+    Planner,
+    RandomShootingPlanner,
+    TrajectoryObjective,
+)
 from regmpc.planning.objective import ParticleObjective, RewardFn, TerminationFn
 
 REGULARIZERS = ("dae", "gaussian", "none")
-DEFAULT_ITERATIONS = {"cem": 5, "adam": 10}
+DEFAULT_ITERATIONS = {"cem": 5, "adam": 10, "mppi": 5, "random": 1}
 
 
 def make_regularizer(
@@ -51,12 +60,18 @@ def make_planner(
     planner_lr: float,
     n_restarts: int,
     cem_init_iterations: int,
+    mppi_temperature: float = 1.0,
+    mppi_noise_std: float = 0.5,
 ) -> Planner:
     if name not in PLANNERS:
         raise ValueError(f"Unknown planner {name!r}; choose one of {', '.join(PLANNERS)}.")
     iterations = DEFAULT_ITERATIONS[name] if iterations is None else iterations
     if name == "cem":
         return CEMPlanner(population_size, n_elites, iterations, cem_momentum)
+    if name == "mppi":
+        return MPPIPlanner(population_size, iterations, mppi_temperature, mppi_noise_std)
+    if name == "random":
+        return RandomShootingPlanner(population_size)
     cem = CEMPlanner(population_size, n_elites, max(cem_init_iterations, 1), cem_momentum)
     return AdamPlanner(planner_lr, iterations, n_restarts, cem_init_iterations, cem)
 
@@ -100,6 +115,8 @@ class MPCPolicy(BasePolicy):
         planner_lr: float = 0.1,
         n_restarts: int = 5,
         cem_init_iterations: int = 0,
+        mppi_temperature: float = 1.0,
+        mppi_noise_std: float = 0.5,
         exploration_noise_std: float = 0.0,
         n_particles: int = 1,
         propagation: str = "expectation",
@@ -126,6 +143,8 @@ class MPCPolicy(BasePolicy):
             planner_lr=planner_lr,
             n_restarts=n_restarts,
             cem_init_iterations=cem_init_iterations,
+            mppi_temperature=mppi_temperature,
+            mppi_noise_std=mppi_noise_std,
         )
         self.exploration_noise_std = exploration_noise_std
 

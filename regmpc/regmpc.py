@@ -43,7 +43,8 @@ class RegularizedMPC(OffPolicyAlgorithm):
     :param policy: "MlpPolicy" / "MPCPolicy" (or the class). An environment id in this position
         with no ``env`` is accepted too: ``RegularizedMPC("HalfCheetah-v5")``.
     :param env: the environment (an id, a gymnasium.Env or a VecEnv). Box observations and actions.
-    :param planner: "cem" (cross-entropy method) or "adam" (gradient-based planning).
+    :param planner: "cem" (cross-entropy method), "adam" (gradient-based planning), "mppi" or
+        "random" (random shooting, the MB-MPC baseline).
     :param horizon: planning horizon H in steps (paper: 25 Cartpole/Reacher/Pusher, 30 Half-cheetah, 35 Ant).
     :param population_size: CEM candidates per iteration (PETS: 400-500).
     :param n_elites: CEM elites (PETS: 40-50).
@@ -52,6 +53,8 @@ class RegularizedMPC(OffPolicyAlgorithm):
     :param planner_lr: Adam learning rate on the scaled actions ("Adam LR").
     :param n_restarts: Adam initialisations optimised together; the best plan is kept.
     :param cem_init_iterations: CEM iterations before Adam (paper: 2 Reacher, 5 Pusher).
+    :param mppi_temperature: MPPI's lambda in ``softmax(return / lambda)``.
+    :param mppi_noise_std: MPPI's perturbation std on the scaled actions.
     :param regularizer: "dae" (the paper's method), "gaussian" (its baseline) or "none".
     :param reg_weight: penalty weight alpha.
     :param dae_window: consecutive (observation, action) pairs per regulariser window (w).
@@ -94,6 +97,8 @@ class RegularizedMPC(OffPolicyAlgorithm):
         planner_lr: float = 0.1,
         n_restarts: int = 5,
         cem_init_iterations: int = 0,
+        mppi_temperature: float = 1.0,
+        mppi_noise_std: float = 0.5,
         regularizer: str = "dae",
         reg_weight: float = 0.1,
         dae_window: int = 1,
@@ -152,6 +157,7 @@ class RegularizedMPC(OffPolicyAlgorithm):
         self.population_size, self.n_elites, self.planner_iterations = population_size, n_elites, planner_iterations
         self.cem_momentum, self.planner_lr = cem_momentum, planner_lr
         self.n_restarts, self.cem_init_iterations = n_restarts, cem_init_iterations
+        self.mppi_temperature, self.mppi_noise_std = mppi_temperature, mppi_noise_std
         self.regularizer, self.reg_weight = regularizer, reg_weight
         self.dae_window, self.dae_noise_std, self.dae_stop_gradient = dae_window, dae_noise_std, dae_stop_gradient
         self.dae_epochs, self.model_epochs, self.model_val_fraction = dae_epochs, model_epochs, model_val_fraction
@@ -236,6 +242,8 @@ class RegularizedMPC(OffPolicyAlgorithm):
             planner_lr=self.planner_lr,
             n_restarts=self.n_restarts,
             cem_init_iterations=self.cem_init_iterations,
+            mppi_temperature=self.mppi_temperature,
+            mppi_noise_std=self.mppi_noise_std,
             exploration_noise_std=self.exploration_noise_std,
             ensemble_size=self.ensemble_size,
             n_particles=self.n_particles,

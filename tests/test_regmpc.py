@@ -282,3 +282,12 @@ def test_non_finite_model_never_crashes(caplog):
         action, _ = agent.predict(np.zeros(3, dtype=np.float32))
     assert np.isfinite(action).all()
     assert "previous plan" in caplog.text
+
+
+@pytest.mark.parametrize("planner", ["mppi", "random"])
+def test_other_planners_run_closed_loop_with_the_dae(planner):
+    agent = RegularizedMPC(short_pendulum(), planner=planner, regularizer="dae", **TINY, seed=0)
+    agent.learn(100)
+    assert agent.n_model_fits == 2 and agent.policy.planner_name == planner
+    actions, _ = agent.predict(np.zeros((2, 3), dtype=np.float32), deterministic=True)
+    assert actions.shape == (2, 1) and (np.abs(actions) <= 2.0).all()

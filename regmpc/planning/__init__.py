@@ -3,8 +3,19 @@
 from regmpc.planning.adam import AdamPlanner
 from regmpc.planning.base import Planner
 from regmpc.planning.cem import CEMPlanner
+from regmpc.planning.mppi import MPPIPlanner
 from regmpc.planning.objective import Objective, TrajectoryObjective
+from regmpc.planning.random_shooting import RandomShootingPlanner
 
-PLANNERS = ("cem", "adam")
+PLANNERS = ("cem", "adam", "mppi", "random")
 
-__all__ = ["PLANNERS", "AdamPlanner", "CEMPlanner", "Objective", "Planner", "TrajectoryObjective"]
+__all__ = [
+    "PLANNERS",
+    "AdamPlanner",
+    "CEMPlanner",
+    "MPPIPlanner",
+    "Objective",
+    "Planner",
+    "RandomShootingPlanner",
+    "TrajectoryObjective",
+]

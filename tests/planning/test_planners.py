@@ -4,7 +4,8 @@ import pytest
 import torch
 
 from regmpc.models import DenoisingAutoencoder, GaussianDensity
-from regmpc.planning import AdamPlanner, CEMPlanner, TrajectoryObjective
+from regmpc.planning import AdamPlanner, CEMPlanner, MPPIPlanner, RandomShootingPlanner, TrajectoryObjective
+from regmpc.planning.mppi import mppi_weights
 
 LOW, HIGH = -torch.ones(1), torch.ones(1)
 
@@ -111,3 +112,47 @@ def test_bad_planner_settings_are_rejected():
         CEMPlanner(population_size=10, n_elites=20)
     with pytest.raises(ValueError, match="planner_lr"):
         AdamPlanner(learning_rate=0.0)
+
+
+def test_mppi_weights_are_the_softmax_of_returns_at_the_temperature():
+    returns = torch.tensor([[1.0, 2.0, float("nan"), 0.5]])
+    weights = mppi_weights(returns, temperature=0.5)
+    finite = torch.tensor([1.0, 2.0, 0.5])
+    expected = torch.exp(finite / 0.5) / torch.exp(finite / 0.5).sum()
+    torch.testing.assert_close(weights[0, [0, 1, 3]], expected)
+    assert weights[0, 2] == 0.0
+
+
+@pytest.mark.parametrize(
+    "planner, worst_return",
+    [
+        (MPPIPlanner(population_size=500, iterations=15, temperature=0.05, noise_std=0.3), -1.1),
+        (RandomShootingPlanner(20000), -2.0),
+    ],
+    ids=["mppi", "random"],
+)
+def test_mppi_and_random_shooting_approach_the_optimum_within_bounds(planner, worst_return):
+    objective = TrajectoryObjective(torch.zeros(2, 1), integrator, reach_two)
+    plan, info = planner.plan(objective, torch.zeros(2, 5, 1), LOW, HIGH)
+    assert (plan >= -1).all() and (plan <= 1).all() and not info["failed"].any()
+    returns, _ = objective(plan.unsqueeze(1))
+    assert (returns > worst_return).all()  # the optimum is -1; doing nothing scores -20
+
+
+@pytest.mark.parametrize("planner", [MPPIPlanner(100, 3), RandomShootingPlanner(100)], ids=["mppi", "random"])
+def test_mppi_and_random_shooting_survive_non_finite_candidates(planner, caplog):
+    initial = torch.rand(2, 4, 1) * 2 - 1
+
+    def all_nan(actions):
+        return torch.full(actions.shape[:2], float("nan")), {}
+
+    with caplog.at_level(logging.WARNING, logger="regmpc"):
+        plan, info = planner.plan(all_nan, initial, LOW, HIGH)
+    assert torch.equal(plan, initial) and info["failed"].all()
+
+    def half_nan(actions):
+        returns = -((actions - 0.5) ** 2).sum((-1, -2))
+        return torch.where(actions[..., 0, 0] > 0.8, torch.full_like(returns, float("nan")), returns), {}
+
+    plan, info = planner.plan(half_nan, torch.zeros(2, 4, 1), LOW, HIGH)
+    assert torch.isfinite(plan).all() and not info["failed"].any()

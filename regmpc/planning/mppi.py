@@ -1,0 +1,52 @@
+"""Model-predictive path integral control (Williams et al. 2017) over action sequences."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import torch
+
+from regmpc.planning.base import Planner, fall_back_where_failed, finite_or_minus_inf
+from regmpc.planning.objective import Objective
+
+
+def mppi_weights(returns: torch.Tensor, temperature: float) -> torch.Tensor:
+    """Softmax of ``returns / temperature`` over candidates (last dim); non-finite returns get weight 0."""
+    return torch.softmax(finite_or_minus_inf(returns) / temperature, dim=-1)
+
+
+class MPPIPlanner(Planner):
+    """Gaussian perturbations of the mean plan, averaged with weights ``softmax(return / temperature)``.
+
+    :param population_size: perturbed sequences per problem and iteration.
+    :param iterations: refinements of the mean plan per step.
+    :param temperature: lambda; smaller follows the best candidates more greedily.
+    :param noise_std: perturbation std on the scaled actions.
+    """
+
+    def __init__(
+        self, population_size: int = 500, iterations: int = 5, temperature: float = 1.0, noise_std: float = 0.5
+    ) -> None:
+        if population_size < 1 or iterations < 1 or temperature <= 0 or noise_std <= 0:
+            raise ValueError(
+                "MPPI needs population_size >= 1, planner_iterations >= 1, mppi_temperature > 0 and mppi_noise_std > 0, "
+                f"got {population_size}, {iterations}, {temperature} and {noise_std}."
+            )
+        self.population_size, self.iterations = population_size, iterations
+        self.temperature, self.noise_std = temperature, noise_std
+
+    def plan(
+        self, objective: Objective, initial_plan: torch.Tensor, low: torch.Tensor, high: torch.Tensor
+    ) -> tuple[torch.Tensor, dict[str, Any]]:
+        mean = initial_plan.clone()
+        noise = torch.empty((mean.shape[0], self.population_size, *mean.shape[1:]), dtype=mean.dtype, device=mean.device)
+        succeeded = torch.zeros(mean.shape[0], dtype=torch.bool, device=mean.device)
+        for _ in range(self.iterations):
+            candidates = (mean.unsqueeze(1) + noise.normal_(0.0, self.noise_std)).clamp_(low, high)
+            returns, _ = objective(candidates)
+            finite = torch.isfinite(returns).any(dim=1)
+            weights = mppi_weights(returns, self.temperature)
+            update = (weights[:, :, None, None] * candidates).sum(1)
+            mean = torch.where(finite[:, None, None], update, mean)
+            succeeded |= finite
+        return fall_back_where_failed(mean, initial_plan, ~succeeded), {"failed": ~succeeded}
