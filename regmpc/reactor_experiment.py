@@ -142,7 +142,8 @@ def run_reactor_experiment(config: ReactorExperimentConfig, output: pathlib.Path
 
     print(f"3/4 planning Scenario II {config.horizon} steps ahead: {config.iterations} Adam iterations, both variants at once")
     history = steady_history(config.history)
-    initial = model.scale_act(pi_on_model(model, history, config.horizon)).repeat(2, 1, 1)
+    pi_controls = pi_on_model(model, history, config.horizon)
+    initial = model.scale_act(pi_controls).repeat(2, 1, 1)
     targets = torch.tensor(SCENARIOS["production_change"].targets, dtype=torch.float32)
     scales = torch.tensor(REWARD_SCALES)
     weights = torch.tensor([0.0, config.reg_weight])
@@ -162,7 +163,7 @@ def run_reactor_experiment(config: ReactorExperimentConfig, output: pathlib.Path
     imagined = result["info"]["imagined"].numpy()
     controls = model.unscale_act(plans).numpy()
     with torch.no_grad():
-        pi_imagined = model.rollout(*history, pi_on_model(model, history, config.horizon))[0].numpy()
+        pi_imagined = model.rollout(*history, pi_controls)[0].numpy()
 
     print("4/4 executing on the real plant")
     runs = {VARIANTS[0]: run_on_plant(None), VARIANTS[1]: run_on_plant(controls[0]), VARIANTS[2]: run_on_plant(controls[1])}

@@ -78,7 +78,6 @@ def test_warm_start_shifts_and_resets_on_episode_start():
     agent = RegularizedMPC("Pendulum-v1", **TINY, seed=0)
     obs = np.zeros((2, 3), dtype=np.float32)
     _, state = agent.predict(obs)
-    plan = agent.policy.last_plan_info  # noqa: F841  (filled for logging)
     shifted = state[0]
     assert np.all(shifted[:, -1] == 0.0)
     initial = agent.policy.initial_plans(state, np.array([False, True]), 2).numpy()

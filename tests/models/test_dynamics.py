@@ -24,7 +24,7 @@ def test_model_fits_known_nonlinear_system():
     assert torch.isfinite(torch.tensor(metrics["nll"]))
 
 
-def test_untrained_prediction_is_identity_plus_bounded_change():
+def test_untrained_model_predicts_finite_states_of_the_right_shape():
     model = ProbabilisticDynamics(3, 2, hidden_sizes=(16,))
     obs = torch.randn(7, 3)
     next_obs, _ = model(obs, torch.zeros(7, 2))
