@@ -33,18 +33,15 @@ SETTINGS = dict(
 )
 
 
-def random_returns(episodes: int, seed: int) -> list[float]:
-    env = gym.make(ENV_ID)
-    env.action_space.seed(seed)
-    returns = []
-    for episode in range(episodes):
-        env.reset(seed=seed + episode)
-        done, total = False, 0.0
-        while not done:
-            _, reward, terminated, truncated, _ = env.step(env.action_space.sample())
-            total, done = total + float(reward), terminated or truncated
-        returns.append(total)
-    return returns
+class RandomActions:
+    """The baseline: uniform random actions, behind the same ``predict`` as an agent."""
+
+    def __init__(self, env: gym.Env, seed: int) -> None:
+        self.space = env.action_space
+        self.space.seed(seed)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        return self.space.sample(), state
 
 
 def run_demo(output: pathlib.Path, progress: bool = True, timesteps: int = TIMESTEPS) -> dict:
@@ -63,7 +60,8 @@ def run_demo(output: pathlib.Path, progress: bool = True, timesteps: int = TIMES
 
     loaded = RegularizedMPC.load(path)
     evaluation = evaluate(loaded, gym.make(ENV_ID), episodes=3, seed=1000, progress=progress)
-    baseline = random_returns(episodes=10, seed=1000)
+    random_env = gym.make(ENV_ID)
+    baseline = evaluate(RandomActions(random_env, seed=1000), random_env, episodes=10, seed=1000, progress=False)
     print(f"\nsaved agent {path}, evaluated from the file: mean return {np.mean(evaluation):.1f} +- {np.std(evaluation):.1f}")
     print(f"random actions: mean return {np.mean(baseline):.1f} +- {np.std(baseline):.1f}")
 
