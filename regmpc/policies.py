@@ -20,6 +20,7 @@ from regmpc.planning import (
     PLANNERS,
     AdamPlanner,
     CEMPlanner,
+    ICEMPlanner,
     MPPIPlanner,
     Objective,
     Planner,
@@ -29,7 +30,14 @@ from regmpc.planning import (
 from regmpc.planning.objective import ParticleObjective, RewardFn, TerminationFn
 
 REGULARIZERS = ("dae", "gaussian", "none")
-DEFAULT_ITERATIONS = {"cem": 5, "adam": 10, "mppi": 5, "random": 1}
+# Per-planner defaults for the shared keywords (None there): (iterations, population, elites).
+PLANNER_DEFAULTS = {
+    "cem": (5, 500, 50),
+    "adam": (10, 500, 50),  # population and elites of the optional CEM iterations before Adam
+    "mppi": (5, 500, 50),
+    "random": (1, 500, 50),
+    "icem": (3, 300, 10),
+}
 
 
 def make_regularizer(
@@ -53,8 +61,8 @@ def make_regularizer(
 
 def make_planner(
     name: str,
-    population_size: int,
-    n_elites: int,
+    population_size: int | None,
+    n_elites: int | None,
     iterations: int | None,
     cem_momentum: float,
     planner_lr: float,
@@ -62,10 +70,18 @@ def make_planner(
     cem_init_iterations: int,
     mppi_temperature: float = 1.0,
     mppi_noise_std: float = 0.5,
+    icem_beta: float = 2.0,
+    icem_decay: float = 1.25,
+    icem_keep_elites: float = 0.3,
 ) -> Planner:
     if name not in PLANNERS:
         raise ValueError(f"Unknown planner {name!r}; choose one of {', '.join(PLANNERS)}.")
-    iterations = DEFAULT_ITERATIONS[name] if iterations is None else iterations
+    default_iterations, default_population, default_elites = PLANNER_DEFAULTS[name]
+    iterations = default_iterations if iterations is None else iterations
+    population_size = default_population if population_size is None else population_size
+    n_elites = default_elites if n_elites is None else n_elites
+    if name == "icem":
+        return ICEMPlanner(population_size, n_elites, iterations, icem_beta, icem_decay, icem_keep_elites, cem_momentum)
     if name == "cem":
         return CEMPlanner(population_size, n_elites, iterations, cem_momentum)
     if name == "mppi":
@@ -76,13 +92,19 @@ def make_planner(
     return AdamPlanner(planner_lr, iterations, n_restarts, cem_init_iterations, cem)
 
 
+def shift_one_step(sequences: torch.Tensor) -> torch.Tensor:
+    """(..., H, A) -> the same sequences advanced one step along H, a zero action appended."""
+    return torch.cat([sequences[..., 1:, :], torch.zeros_like(sequences[..., :1, :])], dim=-2)
+
+
 class MPCPolicy(BasePolicy):
     """Model-predictive control with a learned model and a regularised planning objective.
 
     At every call it optimises an action sequence of ``horizon`` steps from each observation and
-    returns the first action. The warm-start plan travels in ``predict``'s ``state``: a one-element
-    tuple holding an array (n_envs, horizon, action_dim) of scaled actions in [-1, 1], already
-    shifted by one step; rows whose ``episode_start`` is true start again from zeros.
+    returns the first action. The warm-start plan travels in ``predict``'s ``state``: a tuple whose
+    first array (n_envs, horizon, action_dim) holds scaled actions in [-1, 1], already shifted by
+    one step (iCEM adds its kept elites, (n_envs, K, horizon, action_dim)); rows whose
+    ``episode_start`` is true start again from zeros.
 
     The settings are documented on :class:`regmpc.RegularizedMPC`, which passes them here.
     """
@@ -108,8 +130,8 @@ class MPCPolicy(BasePolicy):
         dae_stop_gradient: bool = False,
         planner: str = "cem",
         horizon: int = 30,
-        population_size: int = 500,
-        n_elites: int = 50,
+        population_size: int | None = None,
+        n_elites: int | None = None,
         planner_iterations: int | None = None,
         cem_momentum: float = 0.1,
         planner_lr: float = 0.1,
@@ -117,6 +139,9 @@ class MPCPolicy(BasePolicy):
         cem_init_iterations: int = 0,
         mppi_temperature: float = 1.0,
         mppi_noise_std: float = 0.5,
+        icem_beta: float = 2.0,
+        icem_decay: float = 1.25,
+        icem_keep_elites: float = 0.3,
         exploration_noise_std: float = 0.0,
         n_particles: int = 1,
         propagation: str = "expectation",
@@ -145,6 +170,9 @@ class MPCPolicy(BasePolicy):
             cem_init_iterations=cem_init_iterations,
             mppi_temperature=mppi_temperature,
             mppi_noise_std=mppi_noise_std,
+            icem_beta=icem_beta,
+            icem_decay=icem_decay,
+            icem_keep_elites=icem_keep_elites,
         )
         self.exploration_noise_std = exploration_noise_std
 
@@ -201,19 +229,25 @@ class MPCPolicy(BasePolicy):
         )
         return ParticleObjective(objective, self.n_particles) if self.n_particles > 1 else objective
 
-    def plan(self, obs: torch.Tensor, initial_plan: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any]]:
+    def plan(
+        self, obs: torch.Tensor, initial_plan: torch.Tensor, previous_elites: torch.Tensor | None = None
+    ) -> tuple[torch.Tensor, dict[str, Any]]:
         """Optimise plans for a batch of observations.
 
         :param obs: (B, O) float32 observations.
         :param initial_plan: (B, H, A) scaled warm-start plans.
+        :param previous_elites: (B, K, H, A) the last step's elites, shifted (iCEM only; else ignored).
         :return: plans (B, H, A) and info: ``imagined_rewards`` (B, H) and ``imagined_return`` (B,)
             of the plan without penalty,
-            ``penalty`` (B,) or None, ``failed`` (B,) and ``plan_seconds``.
+            ``penalty`` (B,) or None, ``failed`` (B,), ``plan_seconds`` and, for iCEM, ``elites``.
         """
         started = time.perf_counter()
         objective = self.objective(obs)
         low, high = -torch.ones(self.act_dim, device=obs.device), torch.ones(self.act_dim, device=obs.device)
-        plan, info = self.planner.plan(objective, initial_plan, low, high)
+        if isinstance(self.planner, ICEMPlanner):
+            plan, info = self.planner.plan(objective, initial_plan, low, high, previous_elites)
+        else:
+            plan, info = self.planner.plan(objective, initial_plan, low, high)
         with torch.no_grad():
             _, evaluation = objective(plan.unsqueeze(1))
         info.update(
@@ -229,18 +263,39 @@ class MPCPolicy(BasePolicy):
         self, state: tuple[np.ndarray, ...] | None, episode_start: np.ndarray | None, n_obs: int
     ) -> torch.Tensor:
         """Warm starts (n_obs, H, A) from ``predict``'s state; zeros where there is none or an episode starts."""
-        shape = (n_obs, self.horizon, self.act_dim)
+        return self._state_tensor(state, 0, episode_start, (n_obs, self.horizon, self.act_dim), "plans")
+
+    def previous_elites(
+        self, state: tuple[np.ndarray, ...] | None, episode_start: np.ndarray | None, n_obs: int
+    ) -> torch.Tensor | None:
+        """iCEM's carried elites (n_obs, K, H, A) from ``predict``'s state, or None.
+
+        Where an episode starts they become zero plans, the same as the reset warm start.
+        """
+        if not isinstance(self.planner, ICEMPlanner) or state is None or len(state) < 2:
+            return None
+        shape = (n_obs, self.planner.n_kept, self.horizon, self.act_dim)
+        return self._state_tensor(state, 1, episode_start, shape, "iCEM elites")
+
+    def _state_tensor(
+        self,
+        state: tuple[np.ndarray, ...] | None,
+        index: int,
+        episode_start: np.ndarray | None,
+        shape: tuple[int, ...],
+        what: str,
+    ) -> torch.Tensor:
         if state is None:
             return torch.zeros(shape, device=self.device)
-        plans = np.asarray(state[0], dtype=np.float32)
-        if plans.shape != shape:
+        values = np.asarray(state[index], dtype=np.float32)
+        if values.shape != shape:
             raise ValueError(
-                f"state holds plans of shape {plans.shape}, expected {shape} (n_envs, horizon, action_dim): "
+                f"state holds {what} of shape {values.shape}, expected {shape} (n_envs first): "
                 "pass the state this policy returned for the same number of environments, or None."
             )
-        tensor = torch.as_tensor(plans, device=self.device).clone()
+        tensor = torch.as_tensor(values, device=self.device).clone()
         if episode_start is not None:
-            tensor[torch.as_tensor(np.asarray(episode_start, dtype=bool).reshape(n_obs), device=self.device)] = 0.0
+            tensor[torch.as_tensor(np.asarray(episode_start, dtype=bool).reshape(shape[0]), device=self.device)] = 0.0
         return tensor
 
     def predict(  # type: ignore[override]
@@ -252,24 +307,28 @@ class MPCPolicy(BasePolicy):
     ) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
         """Plan for one observation or a batch (n_envs, O) and return the first actions.
 
-        :return: actions in the environment's units, and the next state (the plans shifted by one).
+        :return: actions in the environment's units, and the next state: the plans shifted by one
+            step and, for iCEM, its elites (n_envs, K, H, A) shifted the same way.
         """
         self.set_training_mode(False)
         obs_tensor, vectorized = self.obs_to_tensor(observation)
         assert isinstance(obs_tensor, torch.Tensor), "MPCPolicy supports Box observations only"
         obs_tensor = obs_tensor.float().reshape(-1, self.obs_dim)
         initial = self.initial_plans(state, episode_start, obs_tensor.shape[0])
+        elites = self.previous_elites(state, episode_start, obs_tensor.shape[0])
         with torch.no_grad():
-            plan, info = self.plan(obs_tensor, initial)
+            plan, info = self.plan(obs_tensor, initial, elites)
         self.last_plan_info = info
         actions = plan[:, 0].cpu().numpy()
         if not deterministic and self.exploration_noise_std > 0:
             actions = np.clip(actions + self.exploration_noise_std * np.random.randn(*actions.shape), -1.0, 1.0)
         actions = self.unscale_action(actions).reshape((-1, *self.action_space.shape))  # type: ignore[misc]
-        shifted = torch.cat([plan[:, 1:], torch.zeros_like(plan[:, :1])], dim=1)
+        next_state: tuple[np.ndarray, ...] = (shift_one_step(plan).cpu().numpy(),)
+        if "elites" in info:
+            next_state += (shift_one_step(info["elites"]).cpu().numpy(),)
         if not vectorized:
             actions = actions.squeeze(axis=0)
-        return actions, (shifted.cpu().numpy(),)
+        return actions, next_state
 
     def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> torch.Tensor:
         assert isinstance(observation, torch.Tensor), "MPCPolicy supports Box observations only"

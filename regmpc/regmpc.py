@@ -43,18 +43,22 @@ class RegularizedMPC(OffPolicyAlgorithm):
     :param policy: "MlpPolicy" / "MPCPolicy" (or the class). An environment id in this position
         with no ``env`` is accepted too: ``RegularizedMPC("HalfCheetah-v5")``.
     :param env: the environment (an id, a gymnasium.Env or a VecEnv). Box observations and actions.
-    :param planner: "cem" (cross-entropy method), "adam" (gradient-based planning), "mppi" or
-        "random" (random shooting, the MB-MPC baseline).
+    :param planner: "cem" (cross-entropy method), "adam" (gradient-based planning), "mppi",
+        "icem" (Pinneri et al. 2020) or "random" (random shooting, the MB-MPC baseline).
     :param horizon: planning horizon H in steps (paper: 25 Cartpole/Reacher/Pusher, 30 Half-cheetah, 35 Ant).
-    :param population_size: CEM candidates per iteration (PETS: 400-500).
-    :param n_elites: CEM elites (PETS: 40-50).
-    :param planner_iterations: CEM or Adam iterations per step ("Optim Iters"; default 5 CEM, 10 Adam).
+    :param population_size: candidates per iteration (iCEM: in its first iteration); default 500
+        (PETS: 400-500), 300 for iCEM.
+    :param n_elites: CEM / iCEM elites; default 50 (PETS: 40-50), 10 for iCEM.
+    :param planner_iterations: iterations per step ("Optim Iters"; default 5 CEM and MPPI, 10 Adam, 3 iCEM).
     :param cem_momentum: weight of the old CEM distribution in each update (PETS's alpha, 0.1).
     :param planner_lr: Adam learning rate on the scaled actions ("Adam LR").
     :param n_restarts: Adam initialisations optimised together; the best plan is kept.
     :param cem_init_iterations: CEM iterations before Adam (paper: 2 Reacher, 5 Pusher).
     :param mppi_temperature: MPPI's lambda in ``softmax(return / lambda)``.
     :param mppi_noise_std: MPPI's perturbation std on the scaled actions.
+    :param icem_beta: iCEM's colored-noise exponent (0 white; 2 smooth sequences).
+    :param icem_decay: iCEM's population decay factor per iteration (gamma).
+    :param icem_keep_elites: fraction of iCEM's elites carried to the next iteration and step (xi).
     :param regularizer: "dae" (the paper's method), "gaussian" (its baseline) or "none".
     :param reg_weight: penalty weight alpha.
     :param dae_window: consecutive (observation, action) pairs per regulariser window (w).
@@ -83,6 +87,10 @@ class RegularizedMPC(OffPolicyAlgorithm):
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": MPCPolicy, "MPCPolicy": MPCPolicy}
     policy: MPCPolicy
     replay_buffer: EpisodeReplayBuffer | None  # type: ignore[assignment]
+    # Class-level defaults for settings added after 0.1.0, so archives saved before them still load.
+    icem_beta: float = 2.0
+    icem_decay: float = 1.25
+    icem_keep_elites: float = 0.3
 
     def __init__(
         self,
@@ -90,8 +98,8 @@ class RegularizedMPC(OffPolicyAlgorithm):
         env: GymEnv | str | None = None,
         planner: str = "cem",
         horizon: int = 30,
-        population_size: int = 500,
-        n_elites: int = 50,
+        population_size: int | None = None,
+        n_elites: int | None = None,
         planner_iterations: int | None = None,
         cem_momentum: float = 0.1,
         planner_lr: float = 0.1,
@@ -99,6 +107,9 @@ class RegularizedMPC(OffPolicyAlgorithm):
         cem_init_iterations: int = 0,
         mppi_temperature: float = 1.0,
         mppi_noise_std: float = 0.5,
+        icem_beta: float = 2.0,
+        icem_decay: float = 1.25,
+        icem_keep_elites: float = 0.3,
         regularizer: str = "dae",
         reg_weight: float = 0.1,
         dae_window: int = 1,
@@ -158,6 +169,7 @@ class RegularizedMPC(OffPolicyAlgorithm):
         self.cem_momentum, self.planner_lr = cem_momentum, planner_lr
         self.n_restarts, self.cem_init_iterations = n_restarts, cem_init_iterations
         self.mppi_temperature, self.mppi_noise_std = mppi_temperature, mppi_noise_std
+        self.icem_beta, self.icem_decay, self.icem_keep_elites = icem_beta, icem_decay, icem_keep_elites
         self.regularizer, self.reg_weight = regularizer, reg_weight
         self.dae_window, self.dae_noise_std, self.dae_stop_gradient = dae_window, dae_noise_std, dae_stop_gradient
         self.dae_epochs, self.model_epochs, self.model_val_fraction = dae_epochs, model_epochs, model_val_fraction
@@ -244,6 +256,9 @@ class RegularizedMPC(OffPolicyAlgorithm):
             cem_init_iterations=self.cem_init_iterations,
             mppi_temperature=self.mppi_temperature,
             mppi_noise_std=self.mppi_noise_std,
+            icem_beta=self.icem_beta,
+            icem_decay=self.icem_decay,
+            icem_keep_elites=self.icem_keep_elites,
             exploration_noise_std=self.exploration_noise_std,
             ensemble_size=self.ensemble_size,
             n_particles=self.n_particles,

@@ -1,0 +1,67 @@
+"""Every planner, with and without the DAE, closed-loop on every task the project ships."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3.common.monitor import Monitor
+
+from regmpc import PETS, RegularizedMPC
+from regmpc.planning import PLANNERS
+
+TASKS = [
+    "Pendulum-v1",
+    "HalfCheetah-v5",
+    "regmpc/AntGear30-v5",
+    "regmpc/CartpoleSwingup-v0",
+    "regmpc/Reacher7DoF-v0",
+    "regmpc/Pusher7DoF-v0",
+    "regmpc/TwoPhaseReactor-v0",
+]
+SMALL = dict(
+    horizon=4,
+    population_size=24,
+    n_elites=4,
+    planner_iterations=2,
+    n_restarts=2,
+    model_epochs=1,
+    batch_size=16,
+    learning_starts=6,
+    policy_kwargs=dict(net_arch=[16], dae_net_arch=[16]),
+)
+
+
+@pytest.mark.parametrize("regularizer", ["dae", "none"])
+@pytest.mark.parametrize("planner", PLANNERS)
+@pytest.mark.parametrize("task", TASKS)
+def test_planner_runs_closed_loop(task, planner, regularizer):
+    # Episodes of at most 6 steps: the first random, a fit after each, every later one planned.
+    env = Monitor(gym.make(task, max_episode_steps=6))
+    agent = RegularizedMPC(env, planner=planner, regularizer=regularizer, **SMALL, seed=0)
+    agent.learn(18)
+    assert agent.n_model_fits >= 3  # the reactor may shut down (terminate) early under random valves
+    planned = agent.episode_history[1:]
+    assert all(row["planned_steps"] == row["ep_length"] and np.isfinite(row["ep_return"]) for row in planned)
+    assert sum(row["planned_steps"] for row in planned) >= 6
+
+
+@pytest.mark.parametrize("planner", PLANNERS)
+def test_pets_takes_every_planner(planner):
+    agent = PETS(
+        Monitor(gym.make("Pendulum-v1", max_episode_steps=6)), planner=planner, ensemble_size=2, n_particles=2, **SMALL, seed=0
+    )
+    agent.learn(12)
+    actions, state = agent.predict(np.zeros((2, 3), dtype=np.float32), deterministic=True)
+    assert actions.shape == (2, 1) and np.isfinite(actions).all() and state[0].shape == (2, 4, 1)
+
+
+def test_icem_carries_its_elites_in_the_state_and_drops_them_at_episode_start():
+    agent = RegularizedMPC("Pendulum-v1", planner="icem", **SMALL, seed=0)
+    obs = np.zeros((2, 3), dtype=np.float32)
+    _, state = agent.predict(obs)
+    plans, elites = state
+    assert elites.shape == (2, agent.policy.planner.n_kept, 4, 1)
+    assert (elites[:, :, -1] == 0).all() and (elites[:, :, :-1] != 0).any()  # shifted, zero appended
+    reset = agent.policy.previous_elites(state, np.array([True, False]), 2)
+    assert reset is not None and (reset[0] == 0).all() and np.allclose(reset[1].numpy(), elites[1])
+    with pytest.raises(ValueError, match="iCEM elites"):
+        agent.predict(obs, state=(plans, elites[:, :1, :2]))
