@@ -196,12 +196,14 @@ def command_demo(args: argparse.Namespace) -> None:
 
 # ----------------------------------------------------------------------------- parser
 def build_parser() -> argparse.ArgumentParser:
+    from regmpc.planning import PLANNERS
+
     parser = argparse.ArgumentParser(prog="regmpc", description="Model-based RL with DAE-regularised trajectory optimisation.")
     commands = parser.add_subparsers(dest="command", required=True)
 
     train = commands.add_parser("train", help="train RegularizedMPC with a progress bar and a per-episode table")
     train.add_argument("--env", required=True, help="environment id, e.g. Pendulum-v1 or regmpc/CartpoleSwingup-v0")
-    train.add_argument("--planner", choices=("cem", "adam"), help="overrides the config's planner")
+    train.add_argument("--planner", choices=PLANNERS, help="overrides the config's planner")
     train.add_argument("--timesteps", type=int, help="environment steps (default: the config's n_timesteps, else 10000)")
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--save", default="regmpc_agent.zip", help="where to save the trained agent")

@@ -1,0 +1,41 @@
+# RegularizedMPC with iCEM planning (rl_zoo3 algorithm "regmpc_icem", Pinneri et al. 2020). Model,
+# training and penalty settings are those of zoo_configs/regmpc.yml for the same task; the planner
+# uses iCEM's own settings (10 elites, decay 1.25, 30 % of elites kept, 3 iterations) with a first
+# population of 300: about 750 sequences per action against CEM's 2500.
+#
+#   regmpc zoo train --algo regmpc_icem --env HalfCheetah-v5 -conf zoo_configs/regmpc_icem.yml
+
+default:
+  n_timesteps: !!float 1e4
+  policy: MlpPolicy
+  planner: icem
+
+regmpc/CartpoleSwingup-v0:
+  n_timesteps: !!float 1e4
+  policy: MlpPolicy
+  planner: icem
+  horizon: 25
+  population_size: 300
+  n_elites: 10
+  planner_iterations: 3
+  icem_beta: 2.0
+  icem_decay: 1.25
+  icem_keep_elites: 0.3
+  model_epochs: 500
+  reg_weight: 0.001
+  dae_noise_std: 0.1
+
+HalfCheetah-v5:
+  n_timesteps: !!float 3e5
+  policy: MlpPolicy
+  planner: icem
+  horizon: 30
+  population_size: 300
+  n_elites: 10
+  planner_iterations: 3
+  icem_beta: 2.0
+  icem_decay: 1.25
+  icem_keep_elites: 0.3
+  model_epochs: 100
+  reg_weight: 2.0
+  dae_noise_std: 0.1
