@@ -104,19 +104,24 @@ class ProbabilisticDynamics(nn.Module):
         activation = self.net.activation
         obs_dim, learn_reward, ensemble_size = self.obs_dim, self.learn_reward, self.ensemble_size
 
+        if ensemble_size == 1:
+            # addmm adds the bias inside the product (one pass over the output instead of two).
+            def step(obs: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
+                hidden = activation(torch.addmm(first_bias, obs, obs_weight).addmm_(action, act_weight))
+                for weight, bias in layers:
+                    hidden = activation(torch.addmm(bias, hidden, weight))
+                change = torch.addmm(last_bias, hidden, last)
+                return obs + change[:, :obs_dim], change[:, obs_dim] if learn_reward else None
+
+            return step
+
         def step(obs: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
-            if ensemble_size > 1 and obs.dim() == 2:
+            if obs.dim() == 2:
                 obs, action = obs.expand(ensemble_size, -1, -1), action.expand(ensemble_size, -1, -1)
-            hidden = obs @ obs_weight
-            hidden += action @ act_weight
-            hidden += first_bias
-            hidden = activation(hidden)
+            hidden = activation(torch.baddbmm(first_bias, obs, obs_weight).baddbmm_(action, act_weight))
             for weight, bias in layers:
-                hidden = hidden @ weight
-                hidden += bias
-                hidden = activation(hidden)
-            change = hidden @ last
-            change += last_bias
+                hidden = activation(torch.baddbmm(bias, hidden, weight))
+            change = torch.baddbmm(last_bias, hidden, last)
             return obs + change[..., :obs_dim], change[..., obs_dim] if learn_reward else None
 
         return step

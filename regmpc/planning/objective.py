@@ -66,36 +66,39 @@ class TrajectoryObjective:
         n_problems, n_candidates, horizon, _ = actions.shape
         if n_problems != self.start_obs.shape[0]:
             raise ValueError(f"actions are for {n_problems} start states, the objective has {self.start_obs.shape[0]}.")
-        flat_actions = actions.reshape(n_problems * n_candidates, horizon, -1)
-        env_actions = self.unscale_action(flat_actions) if self.unscale_action is not None else flat_actions
-        obs = self.start_obs.unsqueeze(1).expand(-1, n_candidates, -1).reshape(n_problems * n_candidates, -1)
-        alive = torch.ones(obs.shape[0], dtype=obs.dtype, device=obs.device)
+        n_rows = n_problems * n_candidates
+        flat_actions = actions.reshape(n_rows, horizon, -1)
+        # One contiguous (M, A) slice per step, so the model's first product reads it directly.
+        step_actions = flat_actions.transpose(0, 1).contiguous()
+        obs = self.start_obs.unsqueeze(1).expand(-1, n_candidates, -1).reshape(n_rows, -1)
         observations: list[torch.Tensor] = [obs]
-        rewards: list[torch.Tensor] = []
-        alive_before: list[torch.Tensor] = []
+        learned_rewards: list[torch.Tensor] = []
         for t in range(horizon):
-            next_obs, learned_reward = self.step_fn(obs, flat_actions[:, t])
-            if self.reward_fn is not None:
-                reward = self.reward_fn(obs, env_actions[:, t], next_obs)
-            elif learned_reward is not None:
-                reward = learned_reward
-            else:
-                raise ValueError("No reward function and the model does not learn the reward.")
-            if self.termination_fn is not None:
-                alive_before.append(alive)
-                rewards.append(reward * alive)
-                alive = alive * (~self.termination_fn(obs, env_actions[:, t], next_obs)).to(obs.dtype)
-            else:
-                rewards.append(reward)
-            obs = next_obs
+            obs, learned_reward = self.step_fn(obs, step_actions[t])
             observations.append(obs)
-        reward_seq = torch.stack(rewards, dim=1)
-        returns = reward_seq.sum(1)
+            if learned_reward is not None:
+                learned_rewards.append(learned_reward)
         obs_seq = torch.stack(observations, dim=1)
+        # Rewards and termination need no step-by-step loop: one call over all M x H transitions.
+        before, after = obs_seq[:, :-1].reshape(n_rows * horizon, -1), obs_seq[:, 1:].reshape(n_rows * horizon, -1)
+        env_actions = self.unscale_action(flat_actions) if self.unscale_action is not None else flat_actions
+        env_actions = env_actions.reshape(n_rows * horizon, -1)
+        if self.reward_fn is not None:
+            reward_seq = self.reward_fn(before, env_actions, after).reshape(n_rows, horizon)
+        elif learned_rewards:
+            reward_seq = torch.stack(learned_rewards, dim=1)
+        else:
+            raise ValueError("No reward function and the model does not learn the reward.")
+        alive_before = None
+        if self.termination_fn is not None:
+            # A step's reward counts when no earlier step terminated (the terminating step's counts).
+            survived = (~self.termination_fn(before, env_actions, after)).reshape(n_rows, horizon).to(obs.dtype)
+            alive_before = torch.cat([torch.ones_like(survived[:, :1]), survived[:, :-1].cumprod(dim=1)], dim=1)
+            reward_seq = reward_seq * alive_before
+        returns = reward_seq.sum(1)
         penalty = None
         if self.regularizer is not None:
-            mask = torch.stack(alive_before, dim=1) if alive_before else None
-            penalty = self.regularizer.penalty(obs_seq[:, :-1], flat_actions, mask=mask)
+            penalty = self.regularizer.penalty(obs_seq[:, :-1], flat_actions, mask=alive_before)
             returns = returns - self.reg_weight * penalty
         info = {
             "observations": obs_seq.reshape(n_problems, n_candidates, horizon + 1, -1),

@@ -1,0 +1,192 @@
+"""Every planner, with and without the DAE, on one fixed trained HalfCheetah-v5 model.
+
+    python benchmarks/planners.py [--threads 2] [--start-states 8] [--retrain]
+
+The model and the DAE are trained once on random-action HalfCheetah-v5 data (``--data-steps``
+transitions, ``--epochs`` passes) and saved to ``benchmarks/cache/halfcheetah_model.zip``; later
+runs reuse that file (``--retrain`` rebuilds it). The paper's question, "does planning exploit the
+model?", is then asked of each planner: from each of ``--start-states`` simulator states it plans
+once from a zero warm start with the settings of the planner's HalfCheetah-v5 entry in
+zoo_configs/ (``reg_weight`` 0 for "none"), executes the whole plan open-loop in the simulator from
+that same state, and reports:
+
+- ms per action: the planner's wall time for one plan (best of ``--rounds`` timings per state,
+  averaged over states);
+- sequences per action: action sequences the planner sent through the model (Adam: restarts x
+  (iterations + 1), each also back-propagated);
+- imagined: the model's H-step return of the chosen plan (the reward alone, no penalty);
+- real: the simulator's return of the same actions from the same state;
+- gap: imagined - real, the amount by which the plan exploits the model's errors;
+- closed loop: the simulator's return of ``--closed-loop-steps`` steps of MPC (replanning every
+  step, warm starts threaded through ``predict``'s state) from the first start state.
+
+Start states are reached by random actions from ``reset(seed=i)`` (i * 25 steps), so they lie
+where the training data lies.
+"""
+
+from __future__ import annotations
+
+import argparse
+import pathlib
+import time
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+import yaml
+
+from regmpc import RegularizedMPC
+from regmpc.buffers import EpisodeReplayBuffer
+from regmpc.cli import ZOO_ONLY_KEYS
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+CACHE = ROOT / "benchmarks" / "cache" / "halfcheetah_model.zip"
+PLANNER_CONFIGS = {
+    "cem": "regmpc.yml",
+    "adam": "regmpc_adam.yml",
+    "mppi": "regmpc_mppi.yml",
+    "icem": "regmpc_icem.yml",
+    "random": "regmpc_random.yml",
+}
+ENV_ID = "HalfCheetah-v5"
+
+
+class CountingObjective:
+    """Passes calls through to an objective, counting the candidate sequences per planning problem."""
+
+    def __init__(self, objective: Any) -> None:
+        self.objective, self.sequences = objective, 0
+
+    def __call__(self, actions: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any]]:
+        self.sequences += actions.shape[1]
+        return self.objective(actions)
+
+
+def planner_settings(planner: str) -> dict[str, Any]:
+    entries = yaml.safe_load((ROOT / "zoo_configs" / PLANNER_CONFIGS[planner]).read_text())
+    keep = {"model_epochs", "dae_noise_std", "policy_kwargs"}  # properties of the trained model, not the planner
+    return {key: value for key, value in entries[ENV_ID].items() if key not in ZOO_ONLY_KEYS and key not in keep}
+
+
+def train_model(path: pathlib.Path, data_steps: int, epochs: int, seed: int) -> None:
+    """Random-action data, then one fit of the dynamics model and the DAE, saved to ``path``."""
+    env = gym.make(ENV_ID)
+    agent = RegularizedMPC(env, regularizer="dae", dae_noise_std=0.1, seed=seed)
+    buffer = EpisodeReplayBuffer(data_steps, env.observation_space, env.action_space, device="cpu")
+    obs, _ = env.reset(seed=seed)
+    env.action_space.seed(seed)
+    for _ in range(data_steps):
+        action = env.action_space.sample()  # HalfCheetah's actions span [-1, 1]: already scaled
+        next_obs, reward, terminated, truncated, _ = env.step(action)
+        buffer.add(obs[None], next_obs[None], action[None], np.array([reward]), np.array([terminated or truncated]), [{}])
+        obs = env.reset()[0] if terminated or truncated else next_obs
+    print(f"training the model and the DAE on {data_steps} random transitions, {epochs} epochs")
+    metrics = agent.policy.fit(buffer, epochs=epochs, batch_size=256, learning_rate=1e-3, progress=True)
+    print("  " + ", ".join(f"{key} {value:.4g}" for key, value in metrics.items()))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    agent.save(path)
+
+
+def start_states(count: int) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """(qpos, qvel, observation) after i * 25 random steps from reset(seed=i)."""
+    env = gym.make(ENV_ID)
+    states = []
+    for i in range(count):
+        obs, _ = env.reset(seed=i)
+        env.action_space.seed(i)
+        for _ in range(25 * i):
+            obs = env.step(env.action_space.sample())[0]
+        data = env.unwrapped.data  # type: ignore[attr-defined]
+        states.append((data.qpos.copy(), data.qvel.copy(), obs))
+    return states
+
+
+def real_return(env: gym.Env, qpos: np.ndarray, qvel: np.ndarray, actions: np.ndarray) -> float:
+    env.reset(seed=0)
+    env.unwrapped.set_state(qpos, qvel)  # type: ignore[attr-defined]
+    total = 0.0
+    for action in actions:
+        _, reward, terminated, _, _ = env.step(action)
+        total += float(reward)
+        if terminated:
+            break
+    return total
+
+
+def measure(agent: RegularizedMPC, states: list, env: gym.Env, rounds: int) -> dict[str, float]:
+    policy = agent.policy
+    low, high = -torch.ones(policy.act_dim), torch.ones(policy.act_dim)
+    rows = []
+    for qpos, qvel, obs in states:
+        obs_tensor = torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0)
+        initial = torch.zeros(1, policy.horizon, policy.act_dim)
+        best = float("inf")
+        for _ in range(rounds):
+            objective = CountingObjective(policy.objective(obs_tensor))
+            started = time.perf_counter()
+            with torch.no_grad():
+                plan, _ = policy.planner.plan(objective, initial, low, high)
+            best = min(best, time.perf_counter() - started)
+        with torch.no_grad():
+            _, evaluation = objective.objective(plan.unsqueeze(1))
+        imagined = float(evaluation["rewards"].sum())
+        actions = policy.env_action(plan[0]).numpy()
+        real = real_return(env, qpos, qvel, actions)
+        rows.append((1000 * best, objective.sequences, imagined, real))
+    ms, sequences, imagined, real = (float(np.mean(column)) for column in zip(*rows))
+    return {"ms": ms, "sequences": sequences, "imagined": imagined, "real": real, "gap": imagined - real}
+
+
+def closed_loop_return(agent: RegularizedMPC, env: gym.Env, qpos: np.ndarray, qvel: np.ndarray, steps: int) -> float:
+    env.reset(seed=0)
+    env.unwrapped.set_state(qpos, qvel)  # type: ignore[attr-defined]
+    obs = env.unwrapped._get_obs()  # type: ignore[attr-defined]
+    state, start, total = None, np.array([True]), 0.0
+    for _ in range(steps):
+        action, state = agent.predict(obs, state=state, episode_start=start, deterministic=True)
+        obs, reward, terminated, _, _ = env.step(action)
+        total, start = total + float(reward), np.array([False])
+        if terminated:
+            break
+    return total
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--start-states", type=int, default=8)
+    parser.add_argument("--rounds", type=int, default=2, help="timings per state; the best is kept")
+    parser.add_argument("--data-steps", type=int, default=50_000)
+    parser.add_argument("--epochs", type=int, default=50)
+    parser.add_argument("--closed-loop-steps", type=int, default=100)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--retrain", action="store_true")
+    parser.add_argument("--model", type=pathlib.Path, default=CACHE)
+    args = parser.parse_args()
+    torch.set_num_threads(args.threads)
+    if args.retrain or not args.model.exists():
+        train_model(args.model, args.data_steps, args.epochs, args.seed)
+    print(f"model: {args.model}; torch {torch.__version__}, {args.threads} threads; {args.start_states} start states")
+    states = start_states(args.start_states)
+    env = gym.make(ENV_ID)
+    header = f"{'planner':<8} {'regulariser':<11} {'ms/action':>10} {'sequences':>10} {'imagined':>9} {'real':>9} {'gap':>9}"
+    header += f" {'closed loop':>12}"
+    print(header)
+    for planner in PLANNER_CONFIGS:
+        settings = planner_settings(planner)
+        for regularizer in ("none", "dae"):
+            overrides = {**settings, "reg_weight": settings["reg_weight"] if regularizer == "dae" else 0.0}
+            torch.manual_seed(args.seed)
+            agent = RegularizedMPC.load(args.model, **overrides)
+            result = measure(agent, states, env, args.rounds)
+            closed = closed_loop_return(agent, env, states[0][0], states[0][1], args.closed_loop_steps)
+            print(
+                f"{planner:<8} {regularizer:<11} {result['ms']:10.1f} {result['sequences']:10.0f} "
+                f"{result['imagined']:9.2f} {result['real']:9.2f} {result['gap']:9.2f} {closed:12.1f}",
+                flush=True,
+            )
+
+
+if __name__ == "__main__":
+    main()
