@@ -106,14 +106,14 @@ class ProbabilisticDynamics(nn.Module):
 
         if ensemble_size == 1:
             # addmm adds the bias inside the product (one pass over the output instead of two).
-            def step(obs: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
+            def single_step(obs: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
                 hidden = activation(torch.addmm(first_bias, obs, obs_weight).addmm_(action, act_weight))
                 for weight, bias in layers:
                     hidden = activation(torch.addmm(bias, hidden, weight))
                 change = torch.addmm(last_bias, hidden, last)
                 return obs + change[:, :obs_dim], change[:, obs_dim] if learn_reward else None
 
-            return step
+            return single_step
 
         def step(obs: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
             if obs.dim() == 2:
