@@ -39,22 +39,14 @@ class EpisodeReplayBuffer(ReplayBuffer):
             "dones": flat(self.dones).squeeze(-1),
         }
 
-    def windows(self, window: int) -> torch.Tensor:
-        """Every run of ``window`` consecutive (observation, action) pairs inside one episode.
-
-        :return: (N_windows, window, O + A) float32, in time order within each window.
-        """
+    def _window_index(self, window: int) -> np.ndarray:
+        """(N_windows, window) rows into the (time, env)-flattened storage of every run of ``window``
+        consecutive steps inside one episode, in time order; env by env."""
         order = self._time_order()
         if len(order) < window:
-            return torch.zeros((0, window, self.obs_shape[0] + self.action_dim))
-        pairs = np.concatenate(
-            [
-                self.observations[order].reshape(len(order), self.n_envs, -1),
-                self.actions[order].reshape(len(order), self.n_envs, -1),
-            ],
-            axis=-1,
-        )
+            return np.zeros((0, window), dtype=np.int64)
         ends = self.dones[order].reshape(len(order), self.n_envs).astype(bool)
+        offsets = np.arange(window)
         chunks = []
         for env in range(self.n_envs):
             # A window starting at i is valid when none of steps i .. i + w - 2 ends an episode.
@@ -64,5 +56,29 @@ class EpisodeReplayBuffer(ReplayBuffer):
                 else np.zeros(len(order) - window + 1, bool)
             )
             starts = np.flatnonzero(~crossing)
-            chunks.append(sliding_window_view(pairs[:, env], window, axis=0)[starts].swapaxes(1, 2))
-        return torch.as_tensor(np.concatenate(chunks), dtype=torch.float32)
+            chunks.append(order[starts[:, None] + offsets] * self.n_envs + env)
+        return np.concatenate(chunks)
+
+    def _flat(self, array: np.ndarray) -> np.ndarray:
+        return array.reshape(self.buffer_size * self.n_envs, -1)
+
+    def windows(self, window: int) -> torch.Tensor:
+        """Every run of ``window`` consecutive (observation, action) pairs inside one episode.
+
+        :return: (N_windows, window, O + A) float32, in time order within each window.
+        """
+        index = self._window_index(window)
+        pairs = np.concatenate([self._flat(self.observations)[index], self._flat(self.actions)[index]], axis=-1)
+        return torch.as_tensor(pairs, dtype=torch.float32)
+
+    def transition_windows(self, window: int) -> dict[str, torch.Tensor]:
+        """Every run of ``window`` consecutive transitions inside one episode, for sequence models.
+
+        :return: ``observations`` (N, window, O), ``actions`` (N, window, A) and ``next_observations``
+            (N, window, O), float32.
+        """
+        index = self._window_index(window)
+        return {
+            key: torch.as_tensor(self._flat(getattr(self, key))[index], dtype=torch.float32)
+            for key in ("observations", "actions", "next_observations")
+        }

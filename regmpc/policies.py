@@ -14,87 +14,30 @@ from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
 
 from regmpc.buffers import EpisodeReplayBuffer
-from regmpc.models import DenoisingAutoencoder, GaussianDensity, ProbabilisticDynamics, WindowRegularizer
+from regmpc.components import make_dynamics, make_planner, make_regularizer
 from regmpc.models.propagation import check_propagation, particle_step
-from regmpc.planning import (
-    PLANNERS,
-    AdamPlanner,
-    CEMPlanner,
-    ICEMPlanner,
-    MPPIPlanner,
-    Objective,
-    Planner,
-    RandomShootingPlanner,
-    TrajectoryObjective,
-)
+from regmpc.models.recurrent import RecurrentDynamics, RecurrentPlanningStep
+from regmpc.planning import ICEMPlanner, Objective, TrajectoryObjective
 from regmpc.planning.objective import ParticleObjective, RewardFn, TerminationFn
 
-REGULARIZERS = ("dae", "gaussian", "none")
-# Per-planner defaults for the shared keywords (None there): (iterations, population, elites).
-PLANNER_DEFAULTS = {
-    "cem": (5, 500, 50),
-    "adam": (10, 500, 50),  # population and elites of the optional CEM iterations before Adam
-    "mppi": (5, 500, 50),
-    "random": (1, 500, 50),
-    "icem": (3, 300, 10),
-}
-
-
-def make_regularizer(
-    name: str,
-    obs_dim: int,
-    act_dim: int,
-    window: int,
-    hidden_sizes: Sequence[int],
-    noise_std: float,
-    stop_gradient: bool,
-    activation: type[nn.Module],
-) -> WindowRegularizer | None:
-    if name == "dae":
-        return DenoisingAutoencoder(obs_dim, act_dim, window, hidden_sizes, noise_std, stop_gradient, activation)
-    if name == "gaussian":
-        return GaussianDensity(obs_dim, act_dim, window)
-    if name == "none":
-        return None
-    raise ValueError(f"Unknown regularizer {name!r}; choose one of {', '.join(REGULARIZERS)}.")
-
-
-def make_planner(
-    name: str,
-    population_size: int | None,
-    n_elites: int | None,
-    iterations: int | None,
-    cem_momentum: float,
-    planner_lr: float,
-    n_restarts: int,
-    cem_init_iterations: int,
-    mppi_temperature: float = 1.0,
-    mppi_noise_std: float = 0.5,
-    icem_beta: float = 2.0,
-    icem_decay: float = 1.25,
-    icem_keep_elites: float = 0.3,
-) -> Planner:
-    if name not in PLANNERS:
-        raise ValueError(f"Unknown planner {name!r}; choose one of {', '.join(PLANNERS)}.")
-    default_iterations, default_population, default_elites = PLANNER_DEFAULTS[name]
-    iterations = default_iterations if iterations is None else iterations
-    population_size = default_population if population_size is None else population_size
-    n_elites = default_elites if n_elites is None else n_elites
-    if name == "icem":
-        return ICEMPlanner(population_size, n_elites, iterations, icem_beta, icem_decay, icem_keep_elites, cem_momentum)
-    if name == "cem":
-        return CEMPlanner(population_size, n_elites, iterations, cem_momentum)
-    if name == "mppi":
-        return MPPIPlanner(population_size, iterations, mppi_temperature, mppi_noise_std)
-    if name == "random":
-        return RandomShootingPlanner(population_size)
-    cem = CEMPlanner(population_size, n_elites, max(cem_init_iterations, 1), cem_momentum)
-    return AdamPlanner(planner_lr, iterations, n_restarts, cem_init_iterations, cem)
+History = tuple[torch.Tensor, torch.Tensor, torch.Tensor]
+"""A recurrent model's recent past per env: observations (B, K, O), scaled actions (B, K, A) and
+valid (B, K) bool (False before the episode started), oldest first."""
 
 
 def shift_one_step(sequences: torch.Tensor) -> torch.Tensor:
     """(..., H, A) -> the same sequences advanced one step along H, a zero action appended."""
     return torch.cat([sequences[..., 1:, :], torch.zeros_like(sequences[..., :1, :])], dim=-2)
+
+
+def advance_history(history: History, obs: torch.Tensor, action: torch.Tensor) -> History:
+    """Drop the oldest step and append (``obs`` (B, O), ``action`` (B, A)) as the newest, valid."""
+    past_obs, past_actions, valid = history
+    return (
+        torch.cat([past_obs[:, 1:], obs[:, None]], dim=1),
+        torch.cat([past_actions[:, 1:], action[:, None]], dim=1),
+        torch.cat([valid[:, 1:], torch.ones_like(valid[:, :1])], dim=1),
+    )
 
 
 class MPCPolicy(BasePolicy):
@@ -103,8 +46,9 @@ class MPCPolicy(BasePolicy):
     At every call it optimises an action sequence of ``horizon`` steps from each observation and
     returns the first action. The warm-start plan travels in ``predict``'s ``state``: a tuple whose
     first array (n_envs, horizon, action_dim) holds scaled actions in [-1, 1], already shifted by
-    one step (iCEM adds its kept elites, (n_envs, K, horizon, action_dim)); rows whose
-    ``episode_start`` is true start again from zeros.
+    one step; iCEM adds its kept elites (n_envs, K, horizon, action_dim); a recurrent model adds the
+    recent history its LSTM is warmed up on (see :data:`History`, as arrays). Rows whose
+    ``episode_start`` is true start again from zeros and an empty history.
 
     The settings are documented on :class:`regmpc.RegularizedMPC`, which passes them here.
     """
@@ -120,6 +64,9 @@ class MPCPolicy(BasePolicy):
         net_arch: Sequence[int] | None = None,
         dae_net_arch: Sequence[int] | None = None,
         activation_fn: type[nn.Module] = nn.SiLU,
+        dynamics: str = "probabilistic",
+        recurrent_window: int = 50,
+        recurrent_scaling: str = "derivative",
         ensemble_size: int = 1,
         reward_fn: RewardFn | None = None,
         termination_fn: TerminationFn | None = None,
@@ -152,8 +99,14 @@ class MPCPolicy(BasePolicy):
         assert isinstance(observation_space, spaces.Box) and isinstance(action_space, spaces.Box)
         if horizon < 1:
             raise ValueError(f"horizon must be at least 1, got {horizon}.")
-        self.net_arch = list(net_arch) if net_arch is not None else [200, 200, 200]
-        self.dae_net_arch = list(dae_net_arch) if dae_net_arch is not None else list(self.net_arch)
+        if recurrent_window < 2:
+            raise ValueError(f"recurrent_window must be at least 2 steps, got {recurrent_window}.")
+        self.dynamics_name, self.recurrent_window, self.recurrent_scaling = dynamics, recurrent_window, recurrent_scaling
+        default_arch = [80] if dynamics == "recurrent" else [200, 200, 200]
+        self.net_arch = list(net_arch) if net_arch is not None else default_arch
+        if dae_net_arch is None:  # the model's own widths (the paper's choice); an LSTM's do not carry over
+            dae_net_arch = [200, 200, 200] if dynamics == "recurrent" else self.net_arch
+        self.dae_net_arch = list(dae_net_arch)
         self.activation_fn = activation_fn
         self.ensemble_size = ensemble_size
         self.reward_fn, self.termination_fn = reward_fn, termination_fn
@@ -178,7 +131,12 @@ class MPCPolicy(BasePolicy):
 
         obs_dim, act_dim = int(np.prod(observation_space.shape)), int(np.prod(action_space.shape))
         self.obs_dim, self.act_dim = obs_dim, act_dim
-        self.dynamics = ProbabilisticDynamics(obs_dim, act_dim, self.net_arch, ensemble_size, reward_fn is None, activation_fn)
+        self.dynamics = make_dynamics(
+            dynamics, obs_dim, act_dim, self.net_arch, ensemble_size, reward_fn is None, activation_fn, recurrent_scaling
+        )
+        # The LSTM is warmed up on this many past steps, so warm-up plus imagined rollout spans
+        # about one training window (the lengths it was trained on).
+        self.history_length = max(1, recurrent_window - horizon) if dynamics == "recurrent" else 0
         self.regularizer = make_regularizer(
             regularizer, obs_dim, act_dim, dae_window, self.dae_net_arch, dae_noise_std, dae_stop_gradient, activation_fn
         )
@@ -193,6 +151,9 @@ class MPCPolicy(BasePolicy):
             net_arch=self.net_arch,
             dae_net_arch=self.dae_net_arch,
             activation_fn=self.activation_fn,
+            dynamics=self.dynamics_name,
+            recurrent_window=self.recurrent_window,
+            recurrent_scaling=self.recurrent_scaling,
             ensemble_size=self.ensemble_size,
             reward_fn=self.reward_fn,
             termination_fn=self.termination_fn,
@@ -216,33 +177,46 @@ class MPCPolicy(BasePolicy):
         """Scaled actions in [-1, 1] -> the environment's units."""
         return self.action_low + (scaled_action + 1.0) * 0.5 * (self.action_high - self.action_low)
 
-    def objective(self, start_obs: torch.Tensor) -> Objective:
+    def objective(self, start_obs: torch.Tensor, history: History | None = None) -> Objective:
         """The regularised objective over scaled action sequences from ``start_obs`` (B, O).
 
         A single network plans on its mean prediction; an ensemble propagates ``n_particles``
-        particles per candidate (``propagation``) and the objective averages over them.
+        particles per candidate (``propagation``) and the objective averages over them; a recurrent
+        model starts every rollout from its LSTM state after ``history`` (none: a fresh state).
         """
-        single_mean = self.ensemble_size == 1 and self.propagation == "expectation"
-        step = self.dynamics.mean_step() if single_mean else particle_step(self.dynamics, self.propagation, self.n_particles)
+        if isinstance(self.dynamics, RecurrentDynamics):
+            if history is None:
+                empty = start_obs.new_zeros(start_obs.shape[0], 0, self.obs_dim)
+                history = (empty, start_obs.new_zeros(start_obs.shape[0], 0, self.act_dim), empty[..., 0].bool())
+            step: Any = RecurrentPlanningStep(self.dynamics, self.dynamics.warm_state(*history))
+        elif self.ensemble_size == 1 and self.propagation == "expectation":
+            step = self.dynamics.mean_step()
+        else:
+            step = particle_step(self.dynamics, self.propagation, self.n_particles)
         objective = TrajectoryObjective(
             start_obs, step, self.reward_fn, self.termination_fn, self.regularizer, self.reg_weight, self.env_action
         )
         return ParticleObjective(objective, self.n_particles) if self.n_particles > 1 else objective
 
     def plan(
-        self, obs: torch.Tensor, initial_plan: torch.Tensor, previous_elites: torch.Tensor | None = None
+        self,
+        obs: torch.Tensor,
+        initial_plan: torch.Tensor,
+        previous_elites: torch.Tensor | None = None,
+        history: History | None = None,
     ) -> tuple[torch.Tensor, dict[str, Any]]:
         """Optimise plans for a batch of observations.
 
         :param obs: (B, O) float32 observations.
         :param initial_plan: (B, H, A) scaled warm-start plans.
         :param previous_elites: (B, K, H, A) the last step's elites, shifted (iCEM only; else ignored).
+        :param history: the recent past a recurrent model is warmed up on (else ignored).
         :return: plans (B, H, A) and info: ``imagined_rewards`` (B, H) and ``imagined_return`` (B,)
             of the plan without penalty,
             ``penalty`` (B,) or None, ``failed`` (B,), ``plan_seconds`` and, for iCEM, ``elites``.
         """
         started = time.perf_counter()
-        objective = self.objective(obs)
+        objective = self.objective(obs, history)
         low, high = -torch.ones(self.act_dim, device=obs.device), torch.ones(self.act_dim, device=obs.device)
         if isinstance(self.planner, ICEMPlanner):
             plan, info = self.planner.plan(objective, initial_plan, low, high, previous_elites)
@@ -259,11 +233,21 @@ class MPCPolicy(BasePolicy):
         )
         return plan, info
 
+    # ----------------------------------------------------------------------------- predict's state
+    def _state_slots(self) -> dict[str, int]:
+        """Where each part of ``predict``'s state sits in the tuple."""
+        names = ["plans"]
+        if isinstance(self.planner, ICEMPlanner):
+            names.append("elites")
+        if self.history_length:
+            names += ["history_obs", "history_actions", "history_valid"]
+        return {name: index for index, name in enumerate(names)}
+
     def initial_plans(
         self, state: tuple[np.ndarray, ...] | None, episode_start: np.ndarray | None, n_obs: int
     ) -> torch.Tensor:
         """Warm starts (n_obs, H, A) from ``predict``'s state; zeros where there is none or an episode starts."""
-        return self._state_tensor(state, 0, episode_start, (n_obs, self.horizon, self.act_dim), "plans")
+        return self._state_tensor(state, "plans", episode_start, (n_obs, self.horizon, self.act_dim))
 
     def previous_elites(
         self, state: tuple[np.ndarray, ...] | None, episode_start: np.ndarray | None, n_obs: int
@@ -272,25 +256,39 @@ class MPCPolicy(BasePolicy):
 
         Where an episode starts they become zero plans, the same as the reset warm start.
         """
-        if not isinstance(self.planner, ICEMPlanner) or state is None or len(state) < 2:
+        if not isinstance(self.planner, ICEMPlanner) or state is None:
             return None
         shape = (n_obs, self.planner.n_kept, self.horizon, self.act_dim)
-        return self._state_tensor(state, 1, episode_start, shape, "iCEM elites")
+        return self._state_tensor(state, "elites", episode_start, shape)
+
+    def recent_history(
+        self, state: tuple[np.ndarray, ...] | None, episode_start: np.ndarray | None, n_obs: int
+    ) -> History | None:
+        """A recurrent model's last ``history_length`` steps per env from ``predict``'s state (else None);
+        empty (nothing valid) where there is no state or an episode starts."""
+        if not self.history_length:
+            return None
+        steps = self.history_length
+        obs = self._state_tensor(state, "history_obs", episode_start, (n_obs, steps, self.obs_dim))
+        actions = self._state_tensor(state, "history_actions", episode_start, (n_obs, steps, self.act_dim))
+        valid = self._state_tensor(state, "history_valid", episode_start, (n_obs, steps)) > 0.5
+        return obs, actions, valid
 
     def _state_tensor(
-        self,
-        state: tuple[np.ndarray, ...] | None,
-        index: int,
-        episode_start: np.ndarray | None,
-        shape: tuple[int, ...],
-        what: str,
+        self, state: tuple[np.ndarray, ...] | None, slot: str, episode_start: np.ndarray | None, shape: tuple[int, ...]
     ) -> torch.Tensor:
+        slots = self._state_slots()
         if state is None:
             return torch.zeros(shape, device=self.device)
-        values = np.asarray(state[index], dtype=np.float32)
+        if len(state) != len(slots):
+            raise ValueError(
+                f"state has {len(state)} parts, this policy's has {len(slots)} ({', '.join(slots)}): "
+                "pass the state this policy returned, or None."
+            )
+        values = np.asarray(state[slots[slot]], dtype=np.float32)
         if values.shape != shape:
             raise ValueError(
-                f"state holds {what} of shape {values.shape}, expected {shape} (n_envs first): "
+                f"state holds {slot.replace('_', ' ')} of shape {values.shape}, expected {shape} (n_envs first): "
                 "pass the state this policy returned for the same number of environments, or None."
             )
         tensor = torch.as_tensor(values, device=self.device).clone()
@@ -308,24 +306,31 @@ class MPCPolicy(BasePolicy):
         """Plan for one observation or a batch (n_envs, O) and return the first actions.
 
         :return: actions in the environment's units, and the next state: the plans shifted by one
-            step and, for iCEM, its elites (n_envs, K, H, A) shifted the same way.
+            step; for iCEM its elites (n_envs, K, H, A) shifted the same way; for a recurrent model
+            the history advanced by this step's observation and executed action.
         """
         self.set_training_mode(False)
         obs_tensor, vectorized = self.obs_to_tensor(observation)
         assert isinstance(obs_tensor, torch.Tensor), "MPCPolicy supports Box observations only"
         obs_tensor = obs_tensor.float().reshape(-1, self.obs_dim)
-        initial = self.initial_plans(state, episode_start, obs_tensor.shape[0])
-        elites = self.previous_elites(state, episode_start, obs_tensor.shape[0])
+        n_obs = obs_tensor.shape[0]
+        initial = self.initial_plans(state, episode_start, n_obs)
+        elites = self.previous_elites(state, episode_start, n_obs)
+        history = self.recent_history(state, episode_start, n_obs)
         with torch.no_grad():
-            plan, info = self.plan(obs_tensor, initial, elites)
+            plan, info = self.plan(obs_tensor, initial, elites, history)
         self.last_plan_info = info
-        actions = plan[:, 0].cpu().numpy()
+        scaled_actions = plan[:, 0].cpu().numpy()
         if not deterministic and self.exploration_noise_std > 0:
-            actions = np.clip(actions + self.exploration_noise_std * np.random.randn(*actions.shape), -1.0, 1.0)
-        actions = self.unscale_action(actions).reshape((-1, *self.action_space.shape))  # type: ignore[misc]
+            noise = self.exploration_noise_std * np.random.randn(*scaled_actions.shape)
+            scaled_actions = np.clip(scaled_actions + noise, -1.0, 1.0).astype(np.float32)
+        actions = self.unscale_action(scaled_actions).reshape((-1, *self.action_space.shape))  # type: ignore[misc]
         next_state: tuple[np.ndarray, ...] = (shift_one_step(plan).cpu().numpy(),)
         if "elites" in info:
             next_state += (shift_one_step(info["elites"]).cpu().numpy(),)
+        if history is not None:
+            executed = torch.as_tensor(scaled_actions, device=self.device)
+            next_state += tuple(part.cpu().numpy() for part in advance_history(history, obs_tensor, executed))
         if not vectorized:
             actions = actions.squeeze(axis=0)
         return actions, next_state
@@ -349,27 +354,35 @@ class MPCPolicy(BasePolicy):
     ) -> dict[str, float]:
         """Fit the dynamics model and the regulariser on everything in ``replay_buffer``.
 
-        :return: ``model_nll``, ``model_val_mse``, ``model_seconds`` and, with a regulariser,
-            ``regularizer_loss`` and ``regularizer_seconds``.
+        :return: ``model_nll`` (a recurrent model: ``model_train_mse``), ``model_val_mse``,
+            ``model_seconds`` and, with a regulariser, ``regularizer_loss`` and ``regularizer_seconds``.
         """
-        data = {key: value.to(self.device) for key, value in replay_buffer.transitions().items()}
-        model_metrics = self.dynamics.fit(
-            data["observations"],
-            data["actions"],
-            data["next_observations"],
-            data["rewards"],
-            epochs=epochs,
-            batch_size=batch_size,
-            learning_rate=learning_rate,
-            val_fraction=val_fraction,
-            progress=progress,
-        )
+        training = dict(epochs=epochs, batch_size=batch_size, learning_rate=learning_rate, val_fraction=val_fraction)
+        if isinstance(self.dynamics, RecurrentDynamics):
+            windows = self._recurrent_windows(replay_buffer)
+            model_metrics = self.dynamics.fit_windows(
+                windows["observations"],
+                windows["actions"],
+                windows["next_observations"],
+                **training,  # type: ignore[arg-type]
+                progress=progress,
+            )
+        else:
+            data = {key: value.to(self.device) for key, value in replay_buffer.transitions().items()}
+            model_metrics = self.dynamics.fit(
+                data["observations"],
+                data["actions"],
+                data["next_observations"],
+                data["rewards"],
+                **training,  # type: ignore[arg-type]
+                progress=progress,
+            )
         metrics = {f"model_{key}": value for key, value in model_metrics.items()}
         if self.regularizer is not None:
-            windows = replay_buffer.windows(self.dae_window)
-            if len(windows) > 0:
+            pair_windows = replay_buffer.windows(self.dae_window)
+            if len(pair_windows) > 0:
                 reg_metrics = self.regularizer.fit(
-                    windows.to(self.device),
+                    pair_windows.to(self.device),
                     epochs=epochs if regularizer_epochs is None else regularizer_epochs,
                     batch_size=batch_size,
                     learning_rate=learning_rate,
@@ -377,6 +390,15 @@ class MPCPolicy(BasePolicy):
                 )
                 metrics.update({f"regularizer_{key}": value for key, value in reg_metrics.items()})
         return metrics
+
+    def _recurrent_windows(self, replay_buffer: EpisodeReplayBuffer) -> dict[str, torch.Tensor]:
+        """Transition windows of ``recurrent_window`` steps, shorter while no episode is that long."""
+        window = self.recurrent_window
+        while True:
+            windows = replay_buffer.transition_windows(window)
+            if len(windows["observations"]) > 0 or window == 1:
+                return {key: value.to(self.device) for key, value in windows.items()}
+            window = max(1, window // 2)
 
 
 MlpPolicy = MPCPolicy

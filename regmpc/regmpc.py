@@ -76,6 +76,13 @@ class RegularizedMPC(OffPolicyAlgorithm):
         registered for its id (``regmpc.rewards``), else the model learns the reward (with a warning).
     :param termination_fn: ``(obs, action, next_obs) -> bool``; no reward after imagined termination.
     :param exploration_noise_std: Gaussian noise on the scaled first action when not deterministic.
+    :param dynamics: "probabilistic" (the paper's MLP of the state change) or "recurrent" (an LSTM
+        over the observation and action history with a linear readout, for partially observed tasks;
+        ``net_arch`` gives its layers, default [80]; needs a known reward).
+    :param recurrent_window: the LSTM's training window in steps; while planning it is warmed up on
+        the last ``recurrent_window - horizon`` steps (at least one) of the current episode.
+    :param recurrent_scaling: "derivative" (the paper's: every observed variable scaled so its
+        one-step changes have equal spread) or "standard".
     :param ensemble_size: dynamics networks (1: the paper's single model; PETS: 5, bootstrapped).
     :param n_particles: particles per candidate for an ensemble (PETS: 20).
     :param propagation: "expectation" (the members' mean; a single model's mean), "ts_inf" (each
@@ -91,6 +98,9 @@ class RegularizedMPC(OffPolicyAlgorithm):
     icem_beta: float = 2.0
     icem_decay: float = 1.25
     icem_keep_elites: float = 0.3
+    dynamics: str = "probabilistic"
+    recurrent_window: int = 50
+    recurrent_scaling: str = "derivative"
 
     def __init__(
         self,
@@ -125,6 +135,9 @@ class RegularizedMPC(OffPolicyAlgorithm):
         reward_fn: Any = None,
         termination_fn: Any = None,
         exploration_noise_std: float = 0.0,
+        dynamics: str = "probabilistic",
+        recurrent_window: int = 50,
+        recurrent_scaling: str = "derivative",
         ensemble_size: int = 1,
         n_particles: int = 1,
         propagation: str = "expectation",
@@ -176,6 +189,7 @@ class RegularizedMPC(OffPolicyAlgorithm):
         self.reward_fn, self.termination_fn = reward_fn, termination_fn
         self.exploration_noise_std = exploration_noise_std
         self.ensemble_size, self.n_particles, self.propagation = ensemble_size, n_particles, propagation
+        self.dynamics, self.recurrent_window, self.recurrent_scaling = dynamics, recurrent_window, recurrent_scaling
         self.algorithm = type(self).__name__
         setattr(self, ARCHIVE_MARKER, __version__)
         self.n_model_fits = 0
@@ -225,8 +239,23 @@ class RegularizedMPC(OffPolicyAlgorithm):
             return None
 
     def _known_reward(self) -> tuple[Any, Any] | None:
-        """(reward_fn, termination_fn) the environment provides, else the registry's for its id."""
+        """(reward_fn, termination_fn) the environment provides, else the registry's for its id.
+
+        Both are written for the environment's own observations: when a wrapper changes the
+        observation space they do not apply, and the model learns the reward (with a warning).
+        """
         assert self.env is not None
+        try:
+            own_space = self.env.get_attr("unwrapped", [0])[0].observation_space
+        except (AttributeError, IndexError):
+            own_space = self.observation_space
+        if own_space.shape != self.observation_space.shape:
+            warnings.warn(
+                f"A wrapper changed {self.env_id or 'the environment'}'s observations from shape {own_space.shape} to "
+                f"{self.observation_space.shape}, so its registered reward function does not apply.",
+                stacklevel=3,
+            )
+            return None
         try:
             provided = self.env.env_method("torch_reward_functions", indices=[0])[0]
         except AttributeError:
@@ -260,6 +289,9 @@ class RegularizedMPC(OffPolicyAlgorithm):
             icem_decay=self.icem_decay,
             icem_keep_elites=self.icem_keep_elites,
             exploration_noise_std=self.exploration_noise_std,
+            dynamics=self.dynamics,
+            recurrent_window=self.recurrent_window,
+            recurrent_scaling=self.recurrent_scaling,
             ensemble_size=self.ensemble_size,
             n_particles=self.n_particles,
             propagation=self.propagation,

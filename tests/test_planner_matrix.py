@@ -63,5 +63,5 @@ def test_icem_carries_its_elites_in_the_state_and_drops_them_at_episode_start():
     assert (elites[:, :, -1] == 0).all() and (elites[:, :, :-1] != 0).any()  # shifted, zero appended
     reset = agent.policy.previous_elites(state, np.array([True, False]), 2)
     assert reset is not None and (reset[0] == 0).all() and np.allclose(reset[1].numpy(), elites[1])
-    with pytest.raises(ValueError, match="iCEM elites"):
+    with pytest.raises(ValueError, match="state holds elites of shape"):
         agent.predict(obs, state=(plans, elites[:, :1, :2]))

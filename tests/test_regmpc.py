@@ -92,7 +92,10 @@ def test_shifted_plan_is_the_previous_plan_minus_its_first_step():
     policy = agent.policy
     obs = torch.zeros(1, 3)
     plan, _ = policy.plan(obs, torch.zeros(1, 8, 1))
-    policy.plan = lambda o, initial, elites=None: (plan, {"imagined_return": torch.zeros(1), "plan_seconds": 0.0})  # type: ignore
+    policy.plan = lambda o, initial, elites=None, history=None: (
+        plan,
+        {"imagined_return": torch.zeros(1), "plan_seconds": 0.0},
+    )  # type: ignore
     action, state = policy.predict(np.zeros(3, dtype=np.float32), deterministic=True)
     np.testing.assert_allclose(action, policy.unscale_action(plan[0, 0].numpy()), rtol=1e-6)
     np.testing.assert_allclose(state[0][0, :-1], plan[0, 1:].numpy())

@@ -53,8 +53,9 @@ class RecurrentDynamics(nn.Module):
         return scaled * self.act_scale + self.act_mean
 
     @torch.no_grad()
-    def fit_scaling(self, observations: torch.Tensor, actions: torch.Tensor) -> None:
-        """Scaling statistics from episodes ``observations`` (N, T + 1, O) and ``actions`` (N, T, A)."""
+    def fit_scaling(self, observations: torch.Tensor, actions: torch.Tensor, next_observations: torch.Tensor) -> None:
+        """Scaling statistics from transitions: ``observations`` (..., O), ``actions`` (..., A) and
+        ``next_observations`` (..., O), any matching leading shape."""
         flat_obs = observations.reshape(-1, self.obs_dim)
         self.obs_mean.copy_(flat_obs.mean(0))
         value_spread = flat_obs.std(0).clamp_min(1e-8)
@@ -63,7 +64,7 @@ class RecurrentDynamics(nn.Module):
         else:
             # Equal std of every variable's one-step change; one common factor then gives the scaled
             # values unit spread on average, so slow variables do not end up in the thousands.
-            spread = (observations[:, 1:] - observations[:, :-1]).reshape(-1, self.obs_dim).std(0).clamp_min(1e-8)
+            spread = (next_observations - observations).reshape(-1, self.obs_dim).std(0).clamp_min(1e-8)
             spread = spread * (value_spread / spread).mean()
         self.obs_scale.copy_(spread)
         flat_act = actions.reshape(-1, self.act_dim)
@@ -120,6 +121,26 @@ class RecurrentDynamics(nn.Module):
             predictions.append(obs)
         return self.unscale_obs(torch.stack(predictions, 1))
 
+    @torch.no_grad()
+    def warm_state(
+        self, history_obs: torch.Tensor, history_actions: torch.Tensor, valid: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """The LSTM state after the measured history, rows of different history lengths together.
+
+        :param history_obs: (B, T, O) past measurements, oldest first, in environment units.
+        :param history_actions: (B, T, A) the controls applied after each of them.
+        :param valid: (B, T) bool; invalid steps (before an episode's start) leave the state as it is.
+        :return: (h, c), each (L, B, hidden), in the form :meth:`step_scaled` takes.
+        """
+        zeros = history_obs.new_zeros(self.lstm.num_layers, history_obs.shape[0], self.lstm.hidden_size)
+        state = (zeros, zeros)
+        scaled_obs, scaled_act = self.scale_obs(history_obs), self.scale_act(history_actions)
+        for t in range(history_obs.shape[1]):
+            _, stepped = self.step_scaled(scaled_obs[:, t], scaled_act[:, t], state)
+            keep = valid[:, t].view(1, -1, 1)
+            state = (torch.where(keep, stepped[0], state[0]), torch.where(keep, stepped[1], state[1]))
+        return state
+
     # ------------------------------------------------------------------ training
     def fit(
         self,
@@ -133,46 +154,114 @@ class RecurrentDynamics(nn.Module):
         progress: bool = False,
         generator: torch.Generator | None = None,
     ) -> dict[str, float]:
-        """One-step-ahead MSE (scaled units) on windows of ``window`` steps cut from whole episodes.
+        """One-step-ahead MSE (scaled units) on windows of ``window`` steps cut from whole episodes
+        (half-overlapping), validated on held-out episodes.
 
         :param observations: (N, T + 1, O) episodes of measurements; :param actions: (N, T, A).
         :return: ``train_mse`` (last epoch), ``val_mse`` (held-out episodes), ``seconds``.
         """
-        started = time.perf_counter()
         n_episodes, steps = actions.shape[:2]
         window = min(window, steps)
-        self.fit_scaling(observations, actions)
         order = torch.randperm(n_episodes, generator=generator)
         n_val = int(n_episodes * val_fraction) if n_episodes >= 10 else 0
-        inputs = torch.cat([self.scale_obs(observations[:, :-1]), self.scale_act(actions)], -1)
-        targets = self.scale_obs(observations[:, 1:])
-        starts = np.arange(0, steps - window + 1, window // 2)
-        train_episodes, val_episodes = order[n_val:], order[:n_val]
-        crops = torch.tensor([(e, s) for e in train_episodes.tolist() for s in starts])
-        optimizer = torch.optim.Adam(self.parameters(), lr=learning_rate)
-        offsets = torch.arange(window)
+        starts = torch.arange(0, steps - window + 1, window // 2 or 1)
+        index = starts[:, None] + torch.arange(window)
 
-        def loss_of(episodes: torch.Tensor, begin: torch.Tensor) -> torch.Tensor:
-            index = begin[:, None] + offsets
-            x = inputs[episodes[:, None], index]
-            y = targets[episodes[:, None], index]
+        def crops(episodes: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+            rows = episodes[:, None, None]
+            return (
+                observations[rows, index].flatten(0, 1),
+                actions[rows, index].flatten(0, 1),
+                observations[rows, index + 1].flatten(0, 1),
+            )
+
+        self.fit_scaling(observations[:, :-1], actions, observations[:, 1:])
+        return self._train(crops(order[n_val:]), crops(order[:n_val]), epochs, batch_size, learning_rate, progress, generator)
+
+    def fit_windows(
+        self,
+        observations: torch.Tensor,
+        actions: torch.Tensor,
+        next_observations: torch.Tensor,
+        epochs: int = 30,
+        batch_size: int = 256,
+        learning_rate: float = 1e-3,
+        val_fraction: float = 0.1,
+        progress: bool = False,
+        generator: torch.Generator | None = None,
+    ) -> dict[str, float]:
+        """The same training on ready-cut windows of consecutive transitions (a replay buffer's
+        ``transition_windows``), each starting from a zero LSTM state; validated on held-out windows.
+
+        :param observations, next_observations: (N, W, O); :param actions: (N, W, A).
+        """
+        self.fit_scaling(observations, actions, next_observations)
+        order = torch.randperm(len(observations), generator=generator)
+        n_val = int(len(order) * val_fraction) if len(order) >= 10 else 0
+        windows = (observations, actions, next_observations)
+        train = tuple(part[order[n_val:]] for part in windows)
+        val = tuple(part[order[:n_val]] for part in windows)
+        return self._train(train, val, epochs, batch_size, learning_rate, progress, generator)  # type: ignore[arg-type]
+
+    def _train(
+        self,
+        train: tuple[torch.Tensor, torch.Tensor, torch.Tensor],
+        val: tuple[torch.Tensor, torch.Tensor, torch.Tensor],
+        epochs: int,
+        batch_size: int,
+        learning_rate: float,
+        progress: bool,
+        generator: torch.Generator | None,
+    ) -> dict[str, float]:
+        started = time.perf_counter()
+
+        def scaled(windows: tuple[torch.Tensor, torch.Tensor, torch.Tensor]) -> tuple[torch.Tensor, torch.Tensor]:
+            obs, act, next_obs = windows
+            return torch.cat([self.scale_obs(obs), self.scale_act(act)], -1), self.scale_obs(next_obs)
+
+        inputs, targets = scaled(train)
+        optimizer = torch.optim.Adam(self.parameters(), lr=learning_rate)
+
+        def loss_of(x: torch.Tensor, y: torch.Tensor) -> torch.Tensor:
             output, _ = self.lstm(x)
             return ((x[..., : self.obs_dim] + self.readout(output) - y) ** 2).mean()
 
         train_mse = float("nan")
         with torch.enable_grad():
             for _ in tqdm(range(epochs), desc="LSTM", disable=not progress, leave=False):
-                shuffled = crops[torch.randperm(len(crops), generator=generator)]
                 losses = []
-                for batch in shuffled.split(batch_size):
-                    loss = loss_of(batch[:, 0], batch[:, 1])
+                for batch in torch.randperm(len(inputs), generator=generator).split(batch_size):
+                    loss = loss_of(inputs[batch], targets[batch])
                     optimizer.zero_grad(set_to_none=True)
                     loss.backward()
                     optimizer.step()
                     losses.append(loss.item())
-                train_mse = float(np.mean(losses))
+                train_mse = float(np.mean(losses)) if losses else float("nan")
         val_mse = float("nan")
-        if n_val:
+        if len(val[0]):
             with torch.no_grad():
-                val_mse = float(loss_of(val_episodes.repeat_interleave(len(starts)), torch.tensor(starts).repeat(n_val)))
+                val_mse = float(loss_of(*scaled(val)))
         return {"train_mse": train_mse, "val_mse": val_mse, "seconds": time.perf_counter() - started}
+
+
+class RecurrentPlanningStep:
+    """The planning objective's step function for a recurrent model, warmed up on each start state's history.
+
+    :meth:`begin` hands the objective a fresh step function for one rollout of ``n_candidates``
+    sequences per start state, every candidate starting from its start state's LSTM state.
+    Observations and actions are in the units the model was fitted in (actions scaled to [-1, 1]).
+    """
+
+    def __init__(self, model: RecurrentDynamics, state: tuple[torch.Tensor, torch.Tensor]) -> None:
+        self.model, self.state = model, state
+
+    def begin(self, n_candidates: int):
+        model = self.model
+        carry = tuple(part.repeat_interleave(n_candidates, dim=1) for part in self.state)
+
+        def step(obs: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, None]:
+            nonlocal carry
+            scaled, carry = model.step_scaled(model.scale_obs(obs), model.scale_act(action), carry)  # type: ignore[arg-type]
+            return model.unscale_obs(scaled), None
+
+        return step

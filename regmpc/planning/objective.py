@@ -31,7 +31,8 @@ class TrajectoryObjective:
     """``G_reg = sum_t r_t - reg_weight * sum_tau penalty(x_tau)`` for B start states at once.
 
     :param start_obs: (B, O) the states each planning problem starts from.
-    :param step_fn: one step of the model, on scaled actions.
+    :param step_fn: one step of the model, on scaled actions; or an object whose ``begin(n_candidates)``
+        returns such a function for one rollout (a recurrent model carrying its state).
     :param reward_fn: known reward in environment units; None to use the model's learned reward.
     :param termination_fn: imagined termination; rewards after a terminal step are not counted.
     :param regularizer: anything with ``penalty(obs_seq, act_seq, mask)``; None for no penalty.
@@ -73,8 +74,10 @@ class TrajectoryObjective:
         obs = self.start_obs.unsqueeze(1).expand(-1, n_candidates, -1).reshape(n_rows, -1)
         observations: list[torch.Tensor] = [obs]
         learned_rewards: list[torch.Tensor] = []
+        begin = getattr(self.step_fn, "begin", None)  # a recurrent model's step carries its state per rollout
+        step_fn = begin(n_candidates) if begin is not None else self.step_fn
         for t in range(horizon):
-            obs, learned_reward = self.step_fn(obs, step_actions[t])
+            obs, learned_reward = step_fn(obs, step_actions[t])
             observations.append(obs)
             if learned_reward is not None:
                 learned_rewards.append(learned_reward)
