@@ -17,6 +17,7 @@ that same state, and reports:
 - imagined: the model's H-step return of the chosen plan (the reward alone, no penalty);
 - real: the simulator's return of the same actions from the same state;
 - gap: imagined - real, the amount by which the plan exploits the model's errors;
+- (with the DAE, ``reg_weight`` is the config's unless ``--reg-weight`` sets one for all);
 - closed loop: the simulator's return of ``--closed-loop-steps`` steps of MPC (replanning every
   step, warm starts threaded through ``predict``'s state) from the first start state.
 
@@ -160,6 +161,7 @@ def main() -> None:
     parser.add_argument("--data-steps", type=int, default=50_000)
     parser.add_argument("--epochs", type=int, default=50)
     parser.add_argument("--closed-loop-steps", type=int, default=100)
+    parser.add_argument("--reg-weight", type=float, default=None, help="one penalty weight for all (default: each config's)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--retrain", action="store_true")
     parser.add_argument("--model", type=pathlib.Path, default=CACHE)
@@ -168,6 +170,8 @@ def main() -> None:
     if args.retrain or not args.model.exists():
         train_model(args.model, args.data_steps, args.epochs, args.seed)
     print(f"model: {args.model}; torch {torch.__version__}, {args.threads} threads; {args.start_states} start states")
+    weights = "each config's" if args.reg_weight is None else str(args.reg_weight)
+    print(f"DAE penalty weight: {weights}; closed loop: {args.closed_loop_steps} steps from start state 0")
     states = start_states(args.start_states)
     env = gym.make(ENV_ID)
     header = f"{'planner':<8} {'regulariser':<11} {'ms/action':>10} {'sequences':>10} {'imagined':>9} {'real':>9} {'gap':>9}"
@@ -176,7 +180,8 @@ def main() -> None:
     for planner in PLANNER_CONFIGS:
         settings = planner_settings(planner)
         for regularizer in ("none", "dae"):
-            overrides = {**settings, "reg_weight": settings["reg_weight"] if regularizer == "dae" else 0.0}
+            weight = settings["reg_weight"] if args.reg_weight is None else args.reg_weight
+            overrides = {**settings, "reg_weight": weight if regularizer == "dae" else 0.0}
             torch.manual_seed(args.seed)
             agent = RegularizedMPC.load(args.model, **overrides)
             result = measure(agent, states, env, args.rounds)
