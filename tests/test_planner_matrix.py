@@ -65,3 +65,16 @@ def test_icem_carries_its_elites_in_the_state_and_drops_them_at_episode_start():
     assert reset is not None and (reset[0] == 0).all() and np.allclose(reset[1].numpy(), elites[1])
     with pytest.raises(ValueError, match="state holds elites of shape"):
         agent.predict(obs, state=(plans, elites[:, :1, :2]))
+
+
+@pytest.mark.parametrize("planner, dynamics", [("icem", "probabilistic"), ("cem", "recurrent"), ("icem", "recurrent")])
+def test_evaluate_policy_threads_the_extra_state_over_a_vec_env(planner, dynamics):
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.evaluation import evaluate_policy
+
+    vec_env = make_vec_env(lambda: gym.make("Pendulum-v1", max_episode_steps=8), n_envs=2)
+    arch = [16] if dynamics == "recurrent" else [16, 16]
+    settings = {**SMALL, "policy_kwargs": dict(net_arch=arch, dae_net_arch=[16])}
+    agent = RegularizedMPC(vec_env, planner=planner, dynamics=dynamics, recurrent_window=6, **settings, seed=0)
+    returns, lengths = evaluate_policy(agent, vec_env, n_eval_episodes=4, return_episode_rewards=True)
+    assert len(returns) == 4 and all(length == 8 for length in lengths)
