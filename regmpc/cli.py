@@ -184,6 +184,7 @@ def command_reactor(args: argparse.Namespace) -> None:
         dae_epochs=args.dae_epochs,
         iterations=args.iterations,
         reg_weight=args.reg_weight,
+        objective=args.objective,
     )
     run_reactor_experiment(config, pathlib.Path(args.output), progress=not args.no_progress)
 
@@ -251,6 +252,13 @@ def build_parser() -> argparse.ArgumentParser:
     reactor.add_argument("--plants", type=int, default=400, help="PI data: plants x 300 steps (the paper: about 1667)")
     reactor.add_argument("--iterations", type=int, default=10_000, help="Adam iterations of the open-loop plans")
     reactor.add_argument("--reg-weight", type=float, default=1.0, help="weight of the DAE penalty")
+    reactor.add_argument(
+        "--objective",
+        choices=("euclidean", "squared"),
+        default="euclidean",
+        help="distance to the targets: the paper's Euclidean distance in the model's scaled units, or the squared "
+        "distance with the reward scales 30 kmol/h, 150 kPa, 16 mol %%",
+    )
     reactor.add_argument("--lstm-epochs", type=int, default=30)
     reactor.add_argument("--dae-epochs", type=int, default=30)
     reactor.add_argument("--seed", type=int, default=0)

@@ -25,6 +25,7 @@ from regmpc.models.recurrent import RecurrentDynamics
 from regmpc.planning.open_loop import optimize_open_loop
 
 VARIANTS = ("PI strategy", "no regularisation", "DAE regularisation")
+OBJECTIVES = ("euclidean", "squared")
 
 
 @dataclass
@@ -45,6 +46,9 @@ class ReactorExperimentConfig:
     learning_rate: float = 0.01
     reg_weight: float = 1.0
     history: int = 10
+    # "euclidean": the paper's, the Euclidean distance to the targets in the model's scaled units;
+    # "squared": squared distance with the environment's reward scales (30 kmol/h, 150 kPa, 16 mol %).
+    objective: str = "euclidean"
 
 
 def steady_history(steps: int) -> tuple[torch.Tensor, torch.Tensor]:
@@ -122,6 +126,8 @@ def summarise(real: dict[str, np.ndarray], imagined: np.ndarray) -> dict[str, fl
 
 
 def run_reactor_experiment(config: ReactorExperimentConfig, output: pathlib.Path, progress: bool = True) -> dict:
+    if config.objective not in OBJECTIVES:
+        raise ValueError(f"Unknown objective {config.objective!r}; choose one of {', '.join(OBJECTIVES)}.")
     torch.manual_seed(config.seed)
     output.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
@@ -145,14 +151,17 @@ def run_reactor_experiment(config: ReactorExperimentConfig, output: pathlib.Path
     pi_controls = pi_on_model(model, history, config.horizon)
     initial = model.scale_act(pi_controls).repeat(2, 1, 1)
     targets = torch.tensor(SCENARIOS["production_change"].targets, dtype=torch.float32)
-    scales = torch.tensor(REWARD_SCALES)
+    index = list(TARGET_INDICES)
+    scales = model.obs_scale[index] if config.objective == "euclidean" else torch.tensor(REWARD_SCALES)
     weights = torch.tensor([0.0, config.reg_weight])
     low, high = model.scale_act(torch.zeros(3)), model.scale_act(torch.full((3,), 100.0))
 
     def cost_fn(plan: torch.Tensor):
         controls = model.unscale_act(plan)
         imagined = model.rollout(history[0].expand(len(plan), -1, -1), history[1].expand(len(plan), -1, -1), controls)
-        distance = (((imagined[..., list(TARGET_INDICES)] - targets) / scales) ** 2).sum(-1).mean(-1)
+        squared = (((imagined[..., index] - targets) / scales) ** 2).sum(-1)
+        # The small constant keeps the Euclidean distance's gradient finite at the target.
+        distance = (squared + 1e-6).sqrt().mean(-1) if config.objective == "euclidean" else squared.mean(-1)
         before = torch.cat(
             [model.scale_obs(history[0][:, -1:]).expand(len(plan), -1, -1), model.scale_obs(imagined[:, :-1])], 1
         )

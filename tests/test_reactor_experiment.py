@@ -3,9 +3,10 @@
 import json
 
 import numpy as np
+import pytest
 
 from regmpc.cli import main
-from regmpc.reactor_experiment import VARIANTS, settling_hours
+from regmpc.reactor_experiment import VARIANTS, ReactorExperimentConfig, run_reactor_experiment, settling_hours
 
 
 def test_settling_time():
@@ -34,6 +35,7 @@ def test_reactor_command_writes_figure_table_and_results(tmp_path, capsys):
     assert main(arguments) == 0
     results = json.loads((output / "reactor_results.json").read_text())
     assert set(results["table"]) == set(VARIANTS)
+    assert results["config"]["objective"] == "euclidean"  # the paper's distance, by default
     pi = results["table"]["PI strategy"]
     assert pi["hours_to_F4_within_1"] > 10 and not pi["crossed_3000_kPa"]  # the PI strategy is slow but safe
     table = (output / "reactor_table.md").read_text()
@@ -41,3 +43,9 @@ def test_reactor_command_writes_figure_table_and_results(tmp_path, capsys):
     png = (output / "reactor_figure1.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20_000
     assert "4/4 executing on the real plant" in capsys.readouterr().out
+
+
+def test_unknown_objective_is_rejected_before_any_work(tmp_path):
+    with pytest.raises(ValueError, match="euclidean, squared"):
+        run_reactor_experiment(ReactorExperimentConfig(objective="manhattan"), tmp_path / "never")
+    assert not (tmp_path / "never").exists()
