@@ -249,7 +249,9 @@ def build_parser() -> argparse.ArgumentParser:
     reactor = commands.add_parser(
         "reactor", help="the paper's reactor experiment (Figure 1): open-loop plans with and without the DAE"
     )
-    reactor.add_argument("--plants", type=int, default=400, help="PI data: plants x 300 steps (the paper: about 1667)")
+    reactor.add_argument(
+        "--plants", type=int, default=1667, help="PI data: plants x 300 steps (default: the paper's 0.5 M steps)"
+    )
     reactor.add_argument("--iterations", type=int, default=10_000, help="Adam iterations of the open-loop plans")
     reactor.add_argument("--reg-weight", type=float, default=1.0, help="weight of the DAE penalty")
     reactor.add_argument(

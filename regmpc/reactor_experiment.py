@@ -32,7 +32,7 @@ OBJECTIVES = ("euclidean", "squared")
 class ReactorExperimentConfig:
     """Settings; the paper's where it gives them (0.5 M data steps is 1667 plants x 300 steps)."""
 
-    n_plants: int = 400
+    n_plants: int = 1667
     n_steps: int = 300
     seed: int = 0
     lstm_hidden: int = 80
