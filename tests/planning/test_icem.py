@@ -1,5 +1,3 @@
-import logging
-
 import pytest
 import torch
 
@@ -84,27 +82,6 @@ def test_returns_the_best_sequence_evaluated_and_finds_the_optimum():
     torch.testing.assert_close(returns[:, 0], best_seen)
     assert (returns > -1.1).all()  # the optimum is -1
     assert not info["failed"].any()
-
-
-def test_icem_survives_non_finite_candidates(caplog):
-    planner = ICEMPlanner(population_size=50, n_elites=5)
-    initial = torch.rand(2, 4, 1) * 2 - 1
-
-    def all_nan(actions):
-        return torch.full(actions.shape[:2], float("nan")), {}
-
-    with caplog.at_level(logging.WARNING, logger="regmpc"):
-        plan, info = planner.plan(all_nan, initial, LOW, HIGH)
-    assert torch.equal(plan, initial) and info["failed"].all()
-    assert "previous plan" in caplog.text
-
-    def half_nan(actions):
-        returns = -((actions - 0.5) ** 2).sum((-1, -2))
-        return torch.where(actions[..., 0, 0] > 0.8, torch.full_like(returns, float("nan")), returns), {}
-
-    plan, info = planner.plan(half_nan, torch.zeros(2, 4, 1), LOW, HIGH)
-    assert torch.isfinite(plan).all() and not info["failed"].any()
-    assert (plan[:, 0, 0] <= 0.8).all()
 
 
 def test_bad_icem_settings_are_rejected():

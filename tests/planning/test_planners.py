@@ -4,7 +4,7 @@ import pytest
 import torch
 
 from regmpc.models import DenoisingAutoencoder, GaussianDensity
-from regmpc.planning import AdamPlanner, CEMPlanner, MPPIPlanner, RandomShootingPlanner, TrajectoryObjective
+from regmpc.planning import AdamPlanner, CEMPlanner, ICEMPlanner, MPPIPlanner, RandomShootingPlanner, TrajectoryObjective
 from regmpc.planning.mppi import mppi_weights
 
 LOW, HIGH = -torch.ones(1), torch.ones(1)
@@ -139,8 +139,10 @@ def test_mppi_and_random_shooting_approach_the_optimum_within_bounds(planner, wo
     assert (returns > worst_return).all()  # the optimum is -1; doing nothing scores -20
 
 
-@pytest.mark.parametrize("planner", [MPPIPlanner(100, 3), RandomShootingPlanner(100)], ids=["mppi", "random"])
-def test_mppi_and_random_shooting_survive_non_finite_candidates(planner, caplog):
+@pytest.mark.parametrize(
+    "planner", [MPPIPlanner(100, 3), RandomShootingPlanner(100), ICEMPlanner(50, 5)], ids=["mppi", "random", "icem"]
+)
+def test_sampling_planners_survive_non_finite_candidates(planner, caplog):
     initial = torch.rand(2, 4, 1) * 2 - 1
 
     def all_nan(actions):
@@ -149,6 +151,7 @@ def test_mppi_and_random_shooting_survive_non_finite_candidates(planner, caplog)
     with caplog.at_level(logging.WARNING, logger="regmpc"):
         plan, info = planner.plan(all_nan, initial, LOW, HIGH)
     assert torch.equal(plan, initial) and info["failed"].all()
+    assert "previous plan" in caplog.text
 
     def half_nan(actions):
         returns = -((actions - 0.5) ** 2).sum((-1, -2))
@@ -156,3 +159,4 @@ def test_mppi_and_random_shooting_survive_non_finite_candidates(planner, caplog)
 
     plan, info = planner.plan(half_nan, torch.zeros(2, 4, 1), LOW, HIGH)
     assert torch.isfinite(plan).all() and not info["failed"].any()
+    assert (plan[:, 0, 0] <= 0.8).all()  # built from finite candidates only
