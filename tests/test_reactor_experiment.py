@@ -49,3 +49,14 @@ def test_unknown_objective_is_rejected_before_any_work(tmp_path):
     with pytest.raises(ValueError, match="euclidean, squared"):
         run_reactor_experiment(ReactorExperimentConfig(objective="manhattan"), tmp_path / "never")
     assert not (tmp_path / "never").exists()
+
+
+@pytest.mark.slow
+def test_the_papers_figure_1_claim_holds_at_the_default_settings(tmp_path):
+    # The full experiment (about 25 minutes on 2 cores): the paper's data, objective and penalty.
+    results = run_reactor_experiment(ReactorExperimentConfig(), tmp_path / "reactor", progress=False)
+    pi, free, dae = (results["table"][name] for name in VARIANTS)
+    assert dae["hours_to_F4_within_1"] < 0.5 * pi["hours_to_F4_within_1"]
+    assert not dae["crossed_3000_kPa"]
+    assert free["crossed_3000_kPa"] or free["hours_to_F4_within_1"] == float("inf")
+    assert dae["rms_gap_F4"] < 0.5 * free["rms_gap_F4"] and dae["rms_gap_P"] < 0.5 * free["rms_gap_P"]
