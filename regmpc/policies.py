@@ -17,7 +17,7 @@ from regmpc.buffers import EpisodeReplayBuffer
 from regmpc.components import make_dynamics, make_planner, make_regularizer
 from regmpc.models.propagation import check_propagation, particle_step
 from regmpc.models.recurrent import RecurrentDynamics, RecurrentPlanningStep
-from regmpc.planning import ICEMPlanner, Objective, TrajectoryObjective
+from regmpc.planning import Objective, TrajectoryObjective
 from regmpc.planning.objective import ParticleObjective, RewardFn, TerminationFn
 
 History = tuple[torch.Tensor, torch.Tensor, torch.Tensor]
@@ -209,7 +209,7 @@ class MPCPolicy(BasePolicy):
 
         :param obs: (B, O) float32 observations.
         :param initial_plan: (B, H, A) scaled warm-start plans.
-        :param previous_elites: (B, K, H, A) the last step's elites, shifted (iCEM only; else ignored).
+        :param previous_elites: (B, K, H, A) the last step's elites, shifted (planners with ``n_kept``).
         :param history: the recent past a recurrent model is warmed up on (else ignored).
         :return: plans (B, H, A) and info: ``imagined_rewards`` (B, H) and ``imagined_return`` (B,)
             of the plan without penalty,
@@ -218,10 +218,7 @@ class MPCPolicy(BasePolicy):
         started = time.perf_counter()
         objective = self.objective(obs, history)
         low, high = -torch.ones(self.act_dim, device=obs.device), torch.ones(self.act_dim, device=obs.device)
-        if isinstance(self.planner, ICEMPlanner):
-            plan, info = self.planner.plan(objective, initial_plan, low, high, previous_elites)
-        else:
-            plan, info = self.planner.plan(objective, initial_plan, low, high)
+        plan, info = self.planner.plan(objective, initial_plan, low, high, previous_elites)
         with torch.no_grad():
             _, evaluation = objective(plan.unsqueeze(1))
         info.update(
@@ -237,7 +234,7 @@ class MPCPolicy(BasePolicy):
     def _state_slots(self) -> dict[str, int]:
         """Where each part of ``predict``'s state sits in the tuple."""
         names = ["plans"]
-        if isinstance(self.planner, ICEMPlanner):
+        if self.planner.n_kept:
             names.append("elites")
         if self.history_length:
             names += ["history_obs", "history_actions", "history_valid"]
@@ -256,7 +253,7 @@ class MPCPolicy(BasePolicy):
 
         Where an episode starts they become zero plans, the same as the reset warm start.
         """
-        if not isinstance(self.planner, ICEMPlanner) or state is None:
+        if not self.planner.n_kept or state is None:
             return None
         shape = (n_obs, self.planner.n_kept, self.horizon, self.act_dim)
         return self._state_tensor(state, "elites", episode_start, shape)
@@ -326,7 +323,7 @@ class MPCPolicy(BasePolicy):
             scaled_actions = np.clip(scaled_actions + noise, -1.0, 1.0).astype(np.float32)
         actions = self.unscale_action(scaled_actions).reshape((-1, *self.action_space.shape))  # type: ignore[misc]
         next_state: tuple[np.ndarray, ...] = (shift_one_step(plan).cpu().numpy(),)
-        if "elites" in info:
+        if self.planner.n_kept:
             next_state += (shift_one_step(info["elites"]).cpu().numpy(),)
         if history is not None:
             executed = torch.as_tensor(scaled_actions, device=self.device)

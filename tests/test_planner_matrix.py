@@ -65,6 +65,12 @@ def test_icem_carries_its_elites_in_the_state_and_drops_them_at_episode_start():
     assert reset is not None and (reset[0] == 0).all() and np.allclose(reset[1].numpy(), elites[1])
     with pytest.raises(ValueError, match="state holds elites of shape"):
         agent.predict(obs, state=(plans, elites[:, :1, :2]))
+    # Keeping no elites leaves the state as every other planner's: the plans alone.
+    no_memory = RegularizedMPC("Pendulum-v1", planner="icem", icem_keep_elites=0.0, **SMALL, seed=0)
+    _, state = no_memory.predict(obs)
+    assert len(state) == 1
+    _, state = no_memory.predict(obs, state=state)
+    assert len(state) == 1
 
 
 @pytest.mark.parametrize("planner, dynamics", [("icem", "probabilistic"), ("cem", "recurrent"), ("icem", "recurrent")])

@@ -48,7 +48,12 @@ class AdamPlanner(Planner):
         self.cem = cem if cem is not None else CEMPlanner(iterations=max(cem_init_iterations, 1))
 
     def plan(
-        self, objective: Objective, initial_plan: torch.Tensor, low: torch.Tensor, high: torch.Tensor
+        self,
+        objective: Objective,
+        initial_plan: torch.Tensor,
+        low: torch.Tensor,
+        high: torch.Tensor,
+        previous_elites: torch.Tensor | None = None,
     ) -> tuple[torch.Tensor, dict[str, Any]]:
         start = initial_plan
         if self.cem_init_iterations > 0:

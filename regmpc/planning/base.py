@@ -15,10 +15,20 @@ logger = logging.getLogger("regmpc")
 class Planner:
     """Searches action sequences (B, H, A) maximising ``objective``, within [low, high] per action."""
 
+    n_kept: int = 0
+    """Sequences the planner carries from one time step to the next (iCEM's elites); 0: none."""
+
     def plan(
-        self, objective: Objective, initial_plan: torch.Tensor, low: torch.Tensor, high: torch.Tensor
+        self,
+        objective: Objective,
+        initial_plan: torch.Tensor,
+        low: torch.Tensor,
+        high: torch.Tensor,
+        previous_elites: torch.Tensor | None = None,
     ) -> tuple[torch.Tensor, dict[str, Any]]:
         """:param initial_plan: (B, H, A) warm start (the previous plan shifted by one step).
+        :param previous_elites: (B, n_kept, H, A) the sequences this planner returned in
+            ``info["elites"]`` at the previous step, shifted the same way; ignored when ``n_kept`` is 0.
 
         :return: plan (B, H, A) and info with ``failed`` (B,) bool: problems where every candidate's
             objective was non-finite, for which the initial plan is returned.

@@ -50,7 +50,12 @@ class CEMPlanner(Planner):
         self.initial_std = initial_std
 
     def plan(
-        self, objective: Objective, initial_plan: torch.Tensor, low: torch.Tensor, high: torch.Tensor
+        self,
+        objective: Objective,
+        initial_plan: torch.Tensor,
+        low: torch.Tensor,
+        high: torch.Tensor,
+        previous_elites: torch.Tensor | None = None,
     ) -> tuple[torch.Tensor, dict[str, Any]]:
         n_problems = initial_plan.shape[0]
         mean = initial_plan.clone()

@@ -36,7 +36,12 @@ class MPPIPlanner(Planner):
         self.temperature, self.noise_std = temperature, noise_std
 
     def plan(
-        self, objective: Objective, initial_plan: torch.Tensor, low: torch.Tensor, high: torch.Tensor
+        self,
+        objective: Objective,
+        initial_plan: torch.Tensor,
+        low: torch.Tensor,
+        high: torch.Tensor,
+        previous_elites: torch.Tensor | None = None,
     ) -> tuple[torch.Tensor, dict[str, Any]]:
         mean = initial_plan.clone()
         noise = torch.empty((mean.shape[0], self.population_size, *mean.shape[1:]), dtype=mean.dtype, device=mean.device)

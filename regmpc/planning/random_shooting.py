@@ -23,7 +23,12 @@ class RandomShootingPlanner(Planner):
         self.population_size = population_size
 
     def plan(
-        self, objective: Objective, initial_plan: torch.Tensor, low: torch.Tensor, high: torch.Tensor
+        self,
+        objective: Objective,
+        initial_plan: torch.Tensor,
+        low: torch.Tensor,
+        high: torch.Tensor,
+        previous_elites: torch.Tensor | None = None,
     ) -> tuple[torch.Tensor, dict[str, Any]]:
         shape = (initial_plan.shape[0], self.population_size, *initial_plan.shape[1:])
         candidates = low + (high - low) * torch.rand(shape, dtype=initial_plan.dtype, device=initial_plan.device)
