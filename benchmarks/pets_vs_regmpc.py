@@ -18,7 +18,8 @@ import torch
 
 from regmpc import PETS, RegularizedMPC
 
-PLANNING = dict(planner="cem", population_size=500, n_elites=50, planner_iterations=5, horizon=30)
+CEM = dict(population_size=500, n_elites=50, iterations=5)
+PLANNING = dict(planner="cem", planner_kwargs=CEM, horizon=30)
 
 
 def ms_per_action(agent, obs: torch.Tensor, repeats: int) -> float:
@@ -35,11 +36,11 @@ def ms_per_action(agent, obs: torch.Tensor, repeats: int) -> float:
 def flops_per_action(agent) -> float:
     """Matrix-product FLOPs of the model (and DAE) evaluations in one planning step."""
     policy = agent.policy
-    rows = PLANNING["population_size"] * max(policy.n_particles, 1)
+    rows = CEM["population_size"] * max(policy.settings.n_particles, 1)
     per_row = policy.dynamics.flops_per_prediction()
     if policy.regularizer is not None:
         per_row += policy.regularizer.flops_per_window()  # type: ignore[union-attr]
-    return float(per_row * rows * PLANNING["horizon"] * PLANNING["planner_iterations"])
+    return float(per_row * rows * PLANNING["horizon"] * CEM["iterations"])
 
 
 def main() -> None:

@@ -38,18 +38,12 @@ import torch
 import yaml
 
 from regmpc import RegularizedMPC
-from regmpc.buffers import EpisodeReplayBuffer
-from regmpc.cli import ZOO_ONLY_KEYS
+from regmpc.app.zoo import ZOO_ONLY_KEYS
+from regmpc.common.buffers import EpisodeReplayBuffer
+from regmpc.planning import planner_names
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 CACHE = ROOT / "benchmarks" / "cache" / "halfcheetah_model.zip"
-PLANNER_CONFIGS = {
-    "cem": "regmpc.yml",
-    "adam": "regmpc_adam.yml",
-    "mppi": "regmpc_mppi.yml",
-    "icem": "regmpc_icem.yml",
-    "random": "regmpc_random.yml",
-}
 ENV_ID = "HalfCheetah-v5"
 
 
@@ -65,15 +59,19 @@ class CountingObjective:
 
 
 def planner_settings(planner: str) -> dict[str, Any]:
-    entries = yaml.safe_load((ROOT / "zoo_configs" / PLANNER_CONFIGS[planner]).read_text())
-    keep = {"model_epochs", "dae_noise_std", "policy_kwargs"}  # properties of the trained model, not the planner
-    return {key: value for key, value in entries[ENV_ID].items() if key not in ZOO_ONLY_KEYS and key not in keep}
+    """The planning settings of the planner's HalfCheetah-v5 zoo entry (its defaults without one)."""
+    config = ROOT / "zoo_configs" / ("regmpc.yml" if planner == "cem" else f"regmpc_{planner}.yml")
+    entries = yaml.safe_load(config.read_text()) if config.exists() else {}
+    # properties of the trained model, not of planning
+    keep = {"model_epochs", "regularizer_kwargs", "dynamics_kwargs", "regularizer_epochs"}
+    settings = {key: value for key, value in entries.get(ENV_ID, {}).items() if key not in ZOO_ONLY_KEYS and key not in keep}
+    return {"planner": planner, "reg_weight": 1.0, **settings}
 
 
 def train_model(path: pathlib.Path, data_steps: int, epochs: int, seed: int) -> None:
     """Random-action data, then one fit of the dynamics model and the DAE, saved to ``path``."""
     env = gym.make(ENV_ID)
-    agent = RegularizedMPC(env, regularizer="dae", dae_noise_std=0.1, seed=seed)
+    agent = RegularizedMPC(env, regularizer="dae", regularizer_kwargs=dict(noise_std=0.1), seed=seed)
     buffer = EpisodeReplayBuffer(data_steps, env.observation_space, env.action_space, device="cpu")
     obs, _ = env.reset(seed=seed)
     env.action_space.seed(seed)
@@ -121,7 +119,7 @@ def measure(agent: RegularizedMPC, states: list, env: gym.Env, rounds: int) -> d
     rows = []
     for qpos, qvel, obs in states:
         obs_tensor = torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0)
-        initial = torch.zeros(1, policy.horizon, policy.act_dim)
+        initial = torch.zeros(1, policy.settings.horizon, policy.act_dim)
         best = float("inf")
         for _ in range(rounds):
             objective = CountingObjective(policy.objective(obs_tensor))
@@ -177,7 +175,7 @@ def main() -> None:
     header = f"{'planner':<8} {'regulariser':<11} {'ms/action':>10} {'sequences':>10} {'imagined':>9} {'real':>9} {'gap':>9}"
     header += f" {'closed loop':>12}"
     print(header)
-    for planner in PLANNER_CONFIGS:
+    for planner in planner_names():
         settings = planner_settings(planner)
         for regularizer in ("none", "dae"):
             weight = settings["reg_weight"] if args.reg_weight is None else args.reg_weight

@@ -24,8 +24,8 @@ import torch
 from regmpc import RegularizedMPC
 
 SETTINGS = {
-    "cem": dict(planner="cem", population_size=500, n_elites=50, planner_iterations=5, horizon=30),
-    "adam": dict(planner="adam", planner_iterations=10, n_restarts=5, horizon=30),
+    "cem": dict(planner="cem", planner_kwargs=dict(population_size=500, n_elites=50, iterations=5), horizon=30),
+    "adam": dict(planner="adam", planner_kwargs=dict(iterations=10, n_restarts=5), horizon=30),
 }
 
 
@@ -99,11 +99,11 @@ def main() -> None:
             if policy.regularizer is not None:
                 pairs = torch.cat([data["observations"], data["actions"]], dim=-1).unsqueeze(1)
                 policy.regularizer.fit(pairs, epochs=5)
-            horizon = settings["horizon"]
+            horizon, planner = settings["horizon"], policy.planner
             if name == "cem":
-                rows, passes, backward = settings["population_size"], settings["planner_iterations"], False
+                rows, passes, backward = planner.population_size, planner.iterations, False  # type: ignore[attr-defined]
             else:
-                rows, passes, backward = settings["n_restarts"], settings["planner_iterations"] + 1, True
+                rows, passes, backward = planner.n_restarts, planner.iterations + 1, True  # type: ignore[attr-defined]
             initial = torch.zeros(1, horizon, policy.act_dim)
             weights = [w.detach() for w in policy.dynamics.net.weights]
             flops = policy.dynamics.flops_per_prediction()

@@ -41,6 +41,10 @@ class PETSTaskEnv(MujocoEnv):
     def torch_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
         raise NotImplementedError
 
+    def torch_reward_functions(self):
+        """(reward_fn, termination_fn) in torch for planners: the reward ``step`` pays, no termination."""
+        return self.torch_reward, None
+
     def _get_obs(self) -> np.ndarray:
         raise NotImplementedError
 

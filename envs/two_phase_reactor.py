@@ -75,8 +75,8 @@ SCENARIOS: dict[str, Scenario] = {
 
 def reactor_reward(targets: np.ndarray | torch.Tensor, shutdown_penalty: float = 100.0):
     """Torch reward and termination functions ``(obs, action, next_obs)`` for fixed targets."""
-    target = torch.as_tensor(np.asarray(targets), dtype=torch.float32)
-    scales = torch.tensor(REWARD_SCALES)
+    target = torch.as_tensor(np.asarray(targets), dtype=torch.float64)
+    scales = torch.tensor(REWARD_SCALES, dtype=torch.float64)
     index = list(TARGET_INDICES)
 
     def reward_fn(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
@@ -114,6 +114,7 @@ class TwoPhaseReactorEnv(gym.Env):
         self.observation_space = spaces.Box(-np.inf, np.inf, (10,), np.float64)
         self.action_space = spaces.Box(0.0, 100.0, (3,), np.float32)
         self.targets = np.array(self.scenario.targets or BASE_TARGETS)
+        self._reward_functions = reactor_reward(self.targets, shutdown_penalty)
         self._state = BASE_STATE[None].copy()
         self._time = 0.0
         self._analysed = vapour_composition(self._state)
@@ -123,7 +124,7 @@ class TwoPhaseReactorEnv(gym.Env):
         """(reward_fn, termination_fn) in torch for planners, or None when targets change per episode."""
         if self.scenario.targets is None:
             return None
-        return reactor_reward(self.targets, self.shutdown_penalty)
+        return self._reward_functions
 
     def _observation(self) -> np.ndarray:
         return measurements(self._state, self._analysed)[0]
@@ -138,6 +139,7 @@ class TwoPhaseReactorEnv(gym.Env):
         self._analysed = vapour_composition(self._state)  # at t = 0 the analyser reports the current one
         if self.scenario.targets is None:
             self.targets = np.array([self.np_random.uniform(low, high) for low, high in RANDOM_TARGET_RANGES])
+            self._reward_functions = reactor_reward(self.targets, self.shutdown_penalty)
         obs = self._observation()
         self._history = [(obs, np.full(3, np.nan))]
         return obs, self._info()
@@ -154,9 +156,10 @@ class TwoPhaseReactorEnv(gym.Env):
         self._time += SAMPLE_TIME
         self._analysed = sampled
         obs = self._observation()
-        distance = ((obs[list(TARGET_INDICES)] - self.targets) / np.array(REWARD_SCALES)) ** 2
-        terminated = bool(obs[4] >= SHUTDOWN_PRESSURE)
-        reward = -float(distance.sum()) - (self.shutdown_penalty if terminated else 0.0)
+        reward_fn, termination_fn = self._reward_functions  # the planners' reward, exactly
+        before, after = torch.as_tensor(self._history[-1][0]), torch.as_tensor(obs)
+        reward = float(reward_fn(before, torch.as_tensor(command), after))
+        terminated = bool(termination_fn(before, torch.as_tensor(command), after))
         self._history.append((obs, command))
         return obs, reward, terminated, False, self._info()
 

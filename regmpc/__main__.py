@@ -1,5 +1,5 @@
 import sys
 
-from regmpc.cli import main
+from regmpc.app.cli import main
 
 sys.exit(main())

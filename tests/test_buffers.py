@@ -1,7 +1,7 @@
 import numpy as np
 from gymnasium import spaces
 
-from regmpc.buffers import EpisodeReplayBuffer
+from regmpc.common.buffers import EpisodeReplayBuffer
 
 
 def _buffer(size: int, n_envs: int = 1) -> EpisodeReplayBuffer:

@@ -8,18 +8,18 @@ import numpy as np
 import pytest
 from stable_baselines3 import SAC
 
-from regmpc.cli import main
+from regmpc.app.cli import main
 
 TINY_CONFIG = """
 Pendulum-v1:
   n_timesteps: 250
   policy: MlpPolicy
   horizon: 5
-  population_size: 32
-  n_elites: 4
+  planner_kwargs: {population_size: 32, n_elites: 4}
   model_epochs: 2
   learning_starts: 100
-  policy_kwargs: "dict(net_arch=[32])"
+  dynamics_kwargs: {hidden_sizes: [32]}
+  regularizer_kwargs: {hidden_sizes: [32]}
 """
 
 
@@ -32,8 +32,7 @@ def is_png(path, min_bytes=5_000):
 def workspace(tmp_path_factory):
     folder = tmp_path_factory.mktemp("cli")
     (folder / "tiny.yml").write_text(TINY_CONFIG)
-    # `policy_kwargs` strings are for the zoo (it evaluates them); `regmpc train` reads YAML values.
-    (folder / "tiny_train.yml").write_text(TINY_CONFIG.replace('"dict(net_arch=[32])"', "{net_arch: [32]}"))
+    (folder / "tiny_train.yml").write_text(TINY_CONFIG)
     return folder
 
 
@@ -231,5 +230,5 @@ def test_train_with_tensorboard(workspace):
 def test_zoo_trains_pets(workspace, monkeypatch):
     monkeypatch.chdir(workspace)
     arguments = ["zoo", "train", "--algo", "pets", "--env", "Pendulum-v1", "-conf", "tiny.yml", "-f", "pets_logs"]
-    assert main([*arguments, "-params", "ensemble_size:2", "n_particles:4"]) == 0
+    assert main([*arguments, "-params", "dynamics_kwargs:dict(ensemble_size=2, hidden_sizes=[32])", "n_particles:4"]) == 0
     assert (workspace / "pets_logs" / "pets" / "Pendulum-v1_1" / "Pendulum-v1.zip").exists()

@@ -11,19 +11,23 @@ from regmpc import PETS
 
 SMALL = dict(
     horizon=15,
-    population_size=100,
-    n_elites=10,
-    ensemble_size=3,
+    planner_kwargs=dict(population_size=100, n_elites=10),
+    dynamics_kwargs=dict(ensemble_size=3, hidden_sizes=[64, 64]),
+    regularizer_kwargs=dict(hidden_sizes=[64, 64]),
     n_particles=6,
     model_epochs=20,
     batch_size=32,
-    policy_kwargs=dict(net_arch=[64, 64]),
 )
 
 
 def test_pets_defaults_and_bad_settings():
-    agent = PETS("Pendulum-v1", policy_kwargs=dict(net_arch=[16]))
-    assert (agent.ensemble_size, agent.n_particles, agent.propagation, agent.model_epochs) == (5, 20, "ts_inf", 5)
+    agent = PETS("Pendulum-v1", dynamics_kwargs=dict(hidden_sizes=[16]))
+    assert (agent.dynamics_kwargs["ensemble_size"], agent.n_particles, agent.propagation, agent.model_epochs) == (
+        5,
+        20,
+        "ts_inf",
+        5,
+    )
     assert agent.policy.regularizer is None and agent.policy.dynamics.ensemble_size == 5
     with pytest.raises(ValueError, match="multiple of ensemble_size"):
         PETS("Pendulum-v1", n_particles=7)
@@ -56,14 +60,14 @@ def test_save_load_round_trips_the_ensemble(tmp_path):
     with pytest.raises(ValueError, match="not saved by PETS"):
         from regmpc import RegularizedMPC
 
-        RegularizedMPC("Pendulum-v1", horizon=3, population_size=8, n_elites=2).save(tmp_path / "regmpc")
+        RegularizedMPC("Pendulum-v1", horizon=3, planner_kwargs=dict(population_size=8, n_elites=2)).save(tmp_path / "regmpc")
         PETS.load(tmp_path / "regmpc")
 
 
 def test_evaluate_command_reads_a_pets_file(tmp_path, capsys):
-    from regmpc.cli import main
+    from regmpc.app.cli import main
 
-    settings = {**SMALL, "horizon": 5, "population_size": 20, "n_elites": 4}
+    settings = {**SMALL, "horizon": 5, "planner_kwargs": dict(population_size=20, n_elites=4)}
     PETS(gym.make("Pendulum-v1", max_episode_steps=20), **settings, seed=0).save(tmp_path / "pets.zip")
     assert (
         main(

@@ -6,7 +6,8 @@ import pytest
 from stable_baselines3.common.monitor import Monitor
 
 from regmpc import PETS, RegularizedMPC
-from regmpc.planning import PLANNERS
+from regmpc.planning import planner_names
+from tests.helpers import small_planner
 
 TASKS = [
     "Pendulum-v1",
@@ -17,26 +18,25 @@ TASKS = [
     "regmpc/Pusher7DoF-v0",
     "regmpc/TwoPhaseReactor-v0",
 ]
-SMALL = dict(
-    horizon=4,
-    population_size=24,
-    n_elites=4,
-    planner_iterations=2,
-    n_restarts=2,
-    model_epochs=1,
-    batch_size=16,
-    learning_starts=6,
-    policy_kwargs=dict(net_arch=[16], dae_net_arch=[16]),
-)
+SMALL = dict(horizon=4, model_epochs=1, batch_size=16, learning_starts=6, dynamics_kwargs=dict(hidden_sizes=[16]))
+DAE = dict(hidden_sizes=[16])
 
 
 @pytest.mark.parametrize("regularizer", ["dae", "none"])
-@pytest.mark.parametrize("planner", PLANNERS)
+@pytest.mark.parametrize("planner", planner_names())
 @pytest.mark.parametrize("task", TASKS)
 def test_planner_runs_closed_loop(task, planner, regularizer):
     # Episodes of at most 6 steps: the first random, a fit after each, every later one planned.
     env = Monitor(gym.make(task, max_episode_steps=6))
-    agent = RegularizedMPC(env, planner=planner, regularizer=regularizer, **SMALL, seed=0)
+    agent = RegularizedMPC(
+        env,
+        planner=planner,
+        planner_kwargs=small_planner(planner),
+        regularizer=regularizer,
+        regularizer_kwargs=DAE if regularizer == "dae" else None,
+        **SMALL,
+        seed=0,
+    )
     agent.learn(18)
     assert agent.n_model_fits >= 3  # the reactor may shut down (terminate) early under random valves
     planned = agent.episode_history[1:]
@@ -44,29 +44,31 @@ def test_planner_runs_closed_loop(task, planner, regularizer):
     assert sum(row["planned_steps"] for row in planned) >= 6
 
 
-@pytest.mark.parametrize("planner", PLANNERS)
+@pytest.mark.parametrize("planner", planner_names())
 def test_pets_takes_every_planner(planner):
-    agent = PETS(
-        Monitor(gym.make("Pendulum-v1", max_episode_steps=6)), planner=planner, ensemble_size=2, n_particles=2, **SMALL, seed=0
-    )
+    env = Monitor(gym.make("Pendulum-v1", max_episode_steps=6))
+    settings = {**SMALL, "dynamics_kwargs": dict(hidden_sizes=[16], ensemble_size=2)}
+    agent = PETS(env, planner=planner, planner_kwargs=small_planner(planner), n_particles=2, **settings, seed=0)
     agent.learn(12)
     actions, state = agent.predict(np.zeros((2, 3), dtype=np.float32), deterministic=True)
     assert actions.shape == (2, 1) and np.isfinite(actions).all() and state[0].shape == (2, 4, 1)
 
 
 def test_icem_carries_its_elites_in_the_state_and_drops_them_at_episode_start():
-    agent = RegularizedMPC("Pendulum-v1", planner="icem", **SMALL, seed=0)
+    agent = RegularizedMPC("Pendulum-v1", planner="icem", planner_kwargs=small_planner("icem"), **SMALL, seed=0)
     obs = np.zeros((2, 3), dtype=np.float32)
     _, state = agent.predict(obs)
     plans, elites = state
     assert elites.shape == (2, agent.policy.planner.n_kept, 4, 1)
     assert (elites[:, :, -1] == 0).all() and (elites[:, :, :-1] != 0).any()  # shifted, zero appended
-    reset = agent.policy.previous_elites(state, np.array([True, False]), 2)
+    reset = agent.policy.state_layout.unpack(state, np.array([True, False]), 2, agent.device).previous_elites
     assert reset is not None and (reset[0] == 0).all() and np.allclose(reset[1].numpy(), elites[1])
     with pytest.raises(ValueError, match="state holds elites of shape"):
         agent.predict(obs, state=(plans, elites[:, :1, :2]))
     # Keeping no elites leaves the state as every other planner's: the plans alone.
-    no_memory = RegularizedMPC("Pendulum-v1", planner="icem", icem_keep_elites=0.0, **SMALL, seed=0)
+    no_memory = RegularizedMPC(
+        "Pendulum-v1", planner="icem", planner_kwargs={**small_planner("icem"), "keep_elites": 0.0}, **SMALL, seed=0
+    )
     _, state = no_memory.predict(obs)
     assert len(state) == 1
     _, state = no_memory.predict(obs, state=state)
@@ -79,8 +81,8 @@ def test_evaluate_policy_threads_the_extra_state_over_a_vec_env(planner, dynamic
     from stable_baselines3.common.evaluation import evaluate_policy
 
     vec_env = make_vec_env(lambda: gym.make("Pendulum-v1", max_episode_steps=8), n_envs=2)
-    arch = [16] if dynamics == "recurrent" else [16, 16]
-    settings = {**SMALL, "policy_kwargs": dict(net_arch=arch, dae_net_arch=[16])}
-    agent = RegularizedMPC(vec_env, planner=planner, dynamics=dynamics, recurrent_window=6, **settings, seed=0)
+    model = dict(hidden_sizes=[16], window=6) if dynamics == "recurrent" else dict(hidden_sizes=[16, 16])
+    settings = {**SMALL, "dynamics_kwargs": model, "regularizer_kwargs": DAE, "planner_kwargs": small_planner(planner)}
+    agent = RegularizedMPC(vec_env, planner=planner, dynamics=dynamics, **settings, seed=0)
     returns, lengths = evaluate_policy(agent, vec_env, n_eval_episodes=4, return_episode_rewards=True)
     assert len(returns) == 4 and all(length == 8 for length in lengths)

@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from regmpc.cli import main
-from regmpc.reactor_experiment import VARIANTS, ReactorExperimentConfig, run_reactor_experiment, settling_hours
+from regmpc.app.cli import main
+from regmpc.experiments.reactor import VARIANTS, ReactorExperimentConfig, run_reactor_experiment, settling_hours
 
 
 def test_settling_time():

@@ -23,20 +23,23 @@ def upright_reward(obs, action, next_obs):
     return -(torch.atan2(obs[:, 1], obs[:, 0]) ** 2) - 0.001 * (action**2).sum(-1)
 
 
-def make_agent(dynamics: str, **kwargs) -> RegularizedMPC:
-    settings = dict(horizon=HORIZON, population_size=64, n_elites=8, model_epochs=40, batch_size=64, seed=0)
-    settings.update(kwargs)
-    net_arch = [64] if dynamics == "recurrent" else [64, 64]
-    return RegularizedMPC(
-        angle_only_pendulum(), dynamics=dynamics, reward_fn=upright_reward, policy_kwargs=dict(net_arch=net_arch), **settings
+def make_agent(dynamics: str, window: int = 50, **kwargs) -> RegularizedMPC:
+    settings = dict(
+        horizon=HORIZON, planner_kwargs=dict(population_size=64, n_elites=8), model_epochs=40, batch_size=64, seed=0
     )
+    if dynamics == "recurrent":
+        settings.update(dynamics_kwargs=dict(hidden_sizes=[64], window=window))
+    else:
+        settings.update(dynamics_kwargs=dict(hidden_sizes=[64, 64]), regularizer_kwargs=dict(hidden_sizes=[64, 64]))
+    settings.update(kwargs)
+    return RegularizedMPC(angle_only_pendulum(), dynamics=dynamics, reward_fn=upright_reward, **settings)
 
 
 def imagined_error(agent: RegularizedMPC, history_obs, history_actions, actions, real) -> float:
     policy = agent.policy
     history = None
-    if policy.history_length:
-        steps = policy.history_length
+    if policy.state_layout.history_length:
+        steps = policy.state_layout.history_length
         history = (history_obs[None, -steps - 1 : -1], history_actions[None, -steps:], torch.ones(1, steps, dtype=torch.bool))
     with torch.no_grad():
         _, info = policy.objective(history_obs[None, -1], history)(actions[None, None])
@@ -47,7 +50,7 @@ def imagined_error(agent: RegularizedMPC, history_obs, history_actions, actions,
 def fitted_agents():
     agents = {}
     for dynamics in ("recurrent", "probabilistic"):
-        agent = make_agent(dynamics, learning_starts=1200, recurrent_window=30)
+        agent = make_agent(dynamics, learning_starts=1200, window=30)
         agent.learn(1200)  # random actions, one fit at the end
         assert agent.n_model_fits == 1
         agents[dynamics] = agent
@@ -84,7 +87,7 @@ def test_recurrent_model_infers_the_hidden_velocity(fitted_agents):
 
 def test_recurrent_agent_threads_its_history_through_predict(fitted_agents):
     agent = fitted_agents["recurrent"]
-    steps = agent.policy.history_length
+    steps = agent.policy.state_layout.history_length
     assert steps == 30 - HORIZON
     obs = np.array([[1.0, 0.0], [0.0, 1.0]], dtype=np.float32)
     actions, state = agent.predict(obs, deterministic=True)
@@ -98,7 +101,7 @@ def test_recurrent_agent_threads_its_history_through_predict(fitted_agents):
 
 
 def test_recurrent_agent_learns_closed_loop_and_round_trips(tmp_path):
-    agent = make_agent("recurrent", model_epochs=5, recurrent_window=20)
+    agent = make_agent("recurrent", model_epochs=5, window=20)
     agent.learn(300)
     assert agent.n_model_fits == 3
     assert all(row["planned_steps"] == 100 for row in agent.episode_history[1:])
@@ -114,8 +117,8 @@ def test_recurrent_agent_learns_closed_loop_and_round_trips(tmp_path):
 
 
 def test_recurrent_dynamics_rejects_what_it_cannot_do():
-    with pytest.raises(ValueError, match="ensemble_size must be 1"):
-        make_agent("recurrent", ensemble_size=2)
+    with pytest.raises(ValueError, match="dynamics='recurrent' has 'ensemble_size'"):
+        make_agent("recurrent", dynamics_kwargs=dict(ensemble_size=2))
     no_reward = pytest.raises(ValueError, match="predicts the measurements only")
     with pytest.warns(UserWarning, match="registered reward function does not apply"), no_reward:
         RegularizedMPC(angle_only_pendulum(), dynamics="recurrent")

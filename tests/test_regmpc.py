@@ -18,8 +18,22 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from regmpc import MPCPolicy, RegularizedMPC
+from tests.helpers import small_planner, tiny_networks
 
-TINY = dict(horizon=8, population_size=64, n_elites=8, model_epochs=5, batch_size=32, policy_kwargs=dict(net_arch=[32, 32]))
+
+def tiny(planner: str = "cem", regularizer: str = "dae") -> dict:
+    networks = tiny_networks([32, 32])
+    if regularizer != "dae":  # the Gaussian has no network
+        networks.pop("regularizer_kwargs")
+    return dict(
+        planner=planner,
+        horizon=8,
+        planner_kwargs=small_planner(planner, population=64, elites=8, iterations=5 if planner != "adam" else 10, restarts=5),
+        regularizer=regularizer,
+        model_epochs=5,
+        batch_size=32,
+        **networks,
+    )
 
 
 def short_pendulum(steps: int = 50):
@@ -27,15 +41,15 @@ def short_pendulum(steps: int = 50):
 
 
 def test_constructor_forms():
-    by_id = RegularizedMPC("Pendulum-v1", **TINY)
-    with_policy = RegularizedMPC("MlpPolicy", "Pendulum-v1", **TINY)
-    keywords = RegularizedMPC(policy="MPCPolicy", env=gym.make("Pendulum-v1"), planner="adam", **TINY)
+    by_id = RegularizedMPC("Pendulum-v1", **tiny())
+    with_policy = RegularizedMPC("MlpPolicy", "Pendulum-v1", **tiny())
+    keywords = RegularizedMPC(policy="MPCPolicy", env=gym.make("Pendulum-v1"), **tiny("adam"))
     for agent in (by_id, with_policy, keywords):
         assert isinstance(agent.policy, MPCPolicy)
         assert agent.env_id == "Pendulum-v1"
         assert agent.learning_starts == 200  # one episode
-        assert agent.policy.reward_fn is not None
-    assert keywords.policy.planner_name == "adam"
+        assert agent.policy.settings.reward_fn is not None
+    assert keywords.policy.planner.name == "adam"
 
 
 @pytest.mark.parametrize(
@@ -49,24 +63,24 @@ def test_unsupported_spaces_are_rejected(env_id, space):
 
 def test_bad_settings_are_rejected():
     with pytest.raises(ValueError, match="planner"):
-        RegularizedMPC("Pendulum-v1", planner="newton", **TINY)
+        RegularizedMPC("Pendulum-v1", **{**tiny(), "planner": "newton"})
     with pytest.raises(ValueError, match="regularizer"):
-        RegularizedMPC("Pendulum-v1", regularizer="vae", **TINY)
+        RegularizedMPC("Pendulum-v1", **tiny(regularizer="vae"))
     with pytest.raises(ValueError, match="needs an environment"):
         RegularizedMPC("MlpPolicy")
 
 
 def test_unknown_reward_is_learned_with_a_warning():
     with pytest.warns(UserWarning, match="learn the reward"):
-        agent = RegularizedMPC("MountainCarContinuous-v0", **TINY)
-    assert agent.policy.reward_fn is None and agent.policy.dynamics.learn_reward
+        agent = RegularizedMPC("MountainCarContinuous-v0", **tiny())
+    assert agent.policy.settings.reward_fn is None and agent.policy.dynamics.learn_reward
     agent.learn(1000 + 20)  # one random episode, a fit, then MPC with the learned reward
     assert agent.n_model_fits >= 1
     assert np.isfinite(agent.policy.last_plan_info["imagined_return"].numpy()).all()
 
 
 def test_predict_before_learning_and_in_batches():
-    agent = RegularizedMPC("Pendulum-v1", **TINY, seed=1)
+    agent = RegularizedMPC("Pendulum-v1", **tiny(), seed=1)
     single, state = agent.predict(np.zeros(3, dtype=np.float32))
     assert single.shape == (1,) and state[0].shape == (1, 8, 1)
     batch, state = agent.predict(np.zeros((4, 3), dtype=np.float32), deterministic=True)
@@ -75,12 +89,12 @@ def test_predict_before_learning_and_in_batches():
 
 
 def test_warm_start_shifts_and_resets_on_episode_start():
-    agent = RegularizedMPC("Pendulum-v1", **TINY, seed=0)
+    agent = RegularizedMPC("Pendulum-v1", **tiny(), seed=0)
     obs = np.zeros((2, 3), dtype=np.float32)
     _, state = agent.predict(obs)
     shifted = state[0]
     assert np.all(shifted[:, -1] == 0.0)
-    initial = agent.policy.initial_plans(state, np.array([False, True]), 2).numpy()
+    initial = agent.policy.state_layout.unpack(state, np.array([False, True]), 2, agent.device).initial_plans.numpy()
     np.testing.assert_array_equal(initial[0], shifted[0])
     np.testing.assert_array_equal(initial[1], np.zeros_like(shifted[1]))
     with pytest.raises(ValueError, match="shape"):
@@ -88,7 +102,7 @@ def test_warm_start_shifts_and_resets_on_episode_start():
 
 
 def test_shifted_plan_is_the_previous_plan_minus_its_first_step():
-    agent = RegularizedMPC("Pendulum-v1", **TINY, seed=0)
+    agent = RegularizedMPC("Pendulum-v1", **tiny(), seed=0)
     policy = agent.policy
     obs = torch.zeros(1, 3)
     plan, _ = policy.plan(obs, torch.zeros(1, 8, 1))
@@ -106,11 +120,10 @@ def test_learning_improves_on_random_actions():
     agent = RegularizedMPC(
         env_id,
         horizon=15,
-        population_size=150,
-        n_elites=15,
+        planner_kwargs=dict(population_size=150, n_elites=15),
         model_epochs=50,
         batch_size=32,
-        policy_kwargs=dict(net_arch=[64, 64]),
+        **tiny_networks([64, 64]),
         seed=0,
     )
     agent.learn(600)
@@ -131,7 +144,7 @@ def test_learning_improves_on_random_actions():
 
 
 def test_callbacks_and_logging(tmp_path):
-    agent = RegularizedMPC(short_pendulum(), **TINY, seed=0, tensorboard_log=str(tmp_path / "tb"))
+    agent = RegularizedMPC(short_pendulum(), **tiny(), seed=0, tensorboard_log=str(tmp_path / "tb"))
     eval_callback = EvalCallback(
         short_pendulum(),
         eval_freq=50,
@@ -158,7 +171,7 @@ def test_episode_log_records_imagined_and_real_returns():
         def write(self, key_values, key_excluded, step=0):
             dumps.append(dict(key_values))
 
-    agent = RegularizedMPC(short_pendulum(), **TINY, seed=0)
+    agent = RegularizedMPC(short_pendulum(), **tiny(), seed=0)
     agent.set_logger(Logger(folder=None, output_formats=[Recorder()]))
     agent.learn(150, log_interval=1)
     assert len(dumps) == 3  # one table per episode
@@ -176,7 +189,7 @@ def test_episode_log_records_imagined_and_real_returns():
 
 
 def test_evaluate_policy_on_two_envs():
-    agent = RegularizedMPC("Pendulum-v1", **TINY, seed=0)
+    agent = RegularizedMPC("Pendulum-v1", **tiny(), seed=0)
     vec_env = make_vec_env(lambda: gym.make("Pendulum-v1", max_episode_steps=20), n_envs=2)
     mean, std = evaluate_policy(agent, vec_env, n_eval_episodes=4)
     assert np.isfinite(mean) and np.isfinite(std)
@@ -184,7 +197,7 @@ def test_evaluate_policy_on_two_envs():
 
 def test_learn_with_two_envs():
     vec_env = DummyVecEnv([short_pendulum, short_pendulum])
-    agent = RegularizedMPC(vec_env, **TINY, seed=0)
+    agent = RegularizedMPC(vec_env, **tiny(), seed=0)
     agent.learn(200)
     assert agent.n_model_fits >= 2
 
@@ -199,7 +212,7 @@ def _same_actions(a: RegularizedMPC, b: RegularizedMPC, obs: np.ndarray) -> None
 
 @pytest.mark.parametrize("planner, regularizer", [("cem", "dae"), ("adam", "gaussian"), ("cem", "none")])
 def test_save_load_round_trip(tmp_path, planner, regularizer):
-    agent = RegularizedMPC(short_pendulum(), planner=planner, regularizer=regularizer, **TINY, seed=0)
+    agent = RegularizedMPC(short_pendulum(), **tiny(planner, regularizer), seed=0)
     agent.learn(100)
     path = tmp_path / "agent.zip"
     agent.save(path)
@@ -214,7 +227,7 @@ def test_save_load_round_trip(tmp_path, planner, regularizer):
 
 
 def test_load_in_a_fresh_process(tmp_path):
-    agent = RegularizedMPC("Pendulum-v1", **TINY, seed=0)
+    agent = RegularizedMPC("Pendulum-v1", **tiny(), seed=0)
     agent.save(tmp_path / "agent")
     obs = np.array([[0.5, 0.5, 0.1]], dtype=np.float32)
     agent.set_random_seed(3)
@@ -235,7 +248,7 @@ def test_bad_files_fail_clearly(tmp_path):
         RegularizedMPC.load(not_zip)
     with pytest.raises(FileNotFoundError, match="No saved RegularizedMPC"):
         RegularizedMPC.load(tmp_path / "missing.zip")
-    agent = RegularizedMPC("Pendulum-v1", **TINY)
+    agent = RegularizedMPC("Pendulum-v1", **tiny())
     agent.save(tmp_path / "good.zip")
     truncated = tmp_path / "truncated.zip"
     truncated.write_bytes((tmp_path / "good.zip").read_bytes()[:-200])
@@ -247,7 +260,7 @@ def test_bad_files_fail_clearly(tmp_path):
 
 
 def test_failed_save_keeps_the_old_file(tmp_path, monkeypatch):
-    agent = RegularizedMPC("Pendulum-v1", **TINY)
+    agent = RegularizedMPC("Pendulum-v1", **tiny())
     path = tmp_path / "agent.zip"
     agent.save(path)
     before = path.read_bytes()
@@ -265,7 +278,7 @@ def test_failed_save_keeps_the_old_file(tmp_path, monkeypatch):
 
 
 def test_replay_buffer_resume(tmp_path):
-    agent = RegularizedMPC(short_pendulum(), **TINY, seed=0)
+    agent = RegularizedMPC(short_pendulum(), **tiny(), seed=0)
     agent.learn(100)
     agent.save(tmp_path / "agent")
     agent.save_replay_buffer(tmp_path / "buffer")
@@ -277,7 +290,7 @@ def test_replay_buffer_resume(tmp_path):
 
 
 def test_non_finite_model_never_crashes(caplog):
-    agent = RegularizedMPC("Pendulum-v1", **TINY, seed=0)
+    agent = RegularizedMPC("Pendulum-v1", **tiny(), seed=0)
     with torch.no_grad():
         agent.policy.dynamics.net.biases[-1].fill_(float("nan"))
     with caplog.at_level(logging.WARNING, logger="regmpc"):
@@ -288,8 +301,8 @@ def test_non_finite_model_never_crashes(caplog):
 
 @pytest.mark.parametrize("planner", ["mppi", "random"])
 def test_other_planners_run_closed_loop_with_the_dae(planner):
-    agent = RegularizedMPC(short_pendulum(), planner=planner, regularizer="dae", **TINY, seed=0)
+    agent = RegularizedMPC(short_pendulum(), **tiny(planner, "dae"), seed=0)
     agent.learn(100)
-    assert agent.n_model_fits == 2 and agent.policy.planner_name == planner
+    assert agent.n_model_fits == 2 and agent.policy.planner.name == planner
     actions, _ = agent.predict(np.zeros((2, 3), dtype=np.float32), deterministic=True)
     assert actions.shape == (2, 1) and (np.abs(actions) <= 2.0).all()

@@ -4,15 +4,23 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch
+from stable_baselines3.common.vec_env import DummyVecEnv
 
 import regmpc  # noqa: F401  (registers the project's environments)
-from regmpc.rewards import get_reward_spec, registered_reward_ids
+from regmpc.common.rewards import known_reward, registered_reward_ids
 
 # Proxies (velocity from observations, see regmpc.rewards): the mean absolute error allowed, as a
 # fraction of the reward's standard deviation on random actions (measured: 0.23, 0.06, 0.003, 0.013).
 PROXY_TOLERANCE = {"HalfCheetah-v5": 0.3, "Ant-v5": 0.1, "Hopper-v5": 0.02, "Walker2d-v5": 0.03, "regmpc/AntGear30-v5": 0.1}
 GYMNASIUM_TASKS = ["HalfCheetah-v5", "Ant-v5", "Hopper-v5", "Walker2d-v5", "Pusher-v5", "InvertedPendulum-v5", "Pendulum-v1"]
-PROJECT_TASKS = ["regmpc/AntGear30-v5", "regmpc/TwoPhaseReactor-v0"]
+# The project's own: gear-30 Ant by id (it is Gymnasium's Ant), the others through torch_reward_functions().
+PROJECT_TASKS = [
+    "regmpc/AntGear30-v5",
+    "regmpc/TwoPhaseReactor-v0",
+    "regmpc/CartpoleSwingup-v0",
+    "regmpc/Reacher7DoF-v0",
+    "regmpc/Pusher7DoF-v0",
+]
 
 
 def rollout(env_id: str, steps: int, seed: int = 0):
@@ -33,12 +41,14 @@ def rollout(env_id: str, steps: int, seed: int = 0):
 
 
 def test_every_listed_task_has_a_reward():
-    assert set(GYMNASIUM_TASKS + PROJECT_TASKS) <= set(registered_reward_ids())
+    assert set(GYMNASIUM_TASKS) | {"regmpc/AntGear30-v5"} <= set(registered_reward_ids())
+    for env_id in PROJECT_TASKS:
+        assert known_reward(DummyVecEnv([lambda env_id=env_id: gym.make(env_id)])) is not None, env_id
 
 
 @pytest.mark.parametrize("env_id", GYMNASIUM_TASKS + PROJECT_TASKS)
 def test_reward_matches_environment(env_id):
-    spec = get_reward_spec(env_id)
+    spec = known_reward(DummyVecEnv([lambda: gym.make(env_id)]))
     assert spec is not None
     obs, action, next_obs, reward, terminated = rollout(env_id, 300)
     predicted = spec.reward_fn(obs, action, next_obs)

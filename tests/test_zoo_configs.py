@@ -5,13 +5,13 @@ import pathlib
 import pytest
 import yaml
 
-from regmpc.cli import ZOO_ONLY_KEYS
-from regmpc.zoo import ZOO_ALGORITHMS
+from regmpc.app.zoo import ZOO_ONLY_KEYS, zoo_algorithms
 
 CONFIGS = pathlib.Path(__file__).parent.parent / "zoo_configs"
 ENTRIES = [
     (algo, env_id)
-    for algo in ZOO_ALGORITHMS
+    for algo in zoo_algorithms()
+    if (CONFIGS / f"{algo}.yml").exists()
     for env_id in yaml.safe_load((CONFIGS / f"{algo}.yml").read_text())
     if env_id != "default"
 ]
@@ -19,16 +19,18 @@ ENTRIES = [
 
 @pytest.mark.parametrize("algo, env_id", ENTRIES, ids=[f"{a}-{e}" for a, e in ENTRIES])
 def test_config_entry_builds_its_agent(algo, env_id):
-    algorithm, planner = ZOO_ALGORITHMS[algo]
+    algorithm, planner = zoo_algorithms()[algo]
     settings = yaml.safe_load((CONFIGS / f"{algo}.yml").read_text())[env_id]
     keywords = {key: value for key, value in settings.items() if key not in ZOO_ONLY_KEYS}
-    if isinstance(settings.get("policy_kwargs"), str):  # rl_zoo3 evaluates these strings
-        keywords["policy_kwargs"] = eval(settings["policy_kwargs"])
-    agent = algorithm(env_id, **keywords, _init_setup_model=False)
+    agent = algorithm(env_id, **keywords)  # the whole agent: the parts' *_kwargs are checked too
     assert agent.planner == planner == settings.get("planner", "cem")
     assert agent.env_id == env_id
     for key, value in keywords.items():
-        assert getattr(agent, key) == value, key
+        if isinstance(value, dict):  # a class may add its defaults (PETS's ensemble) to a part's settings
+            assert getattr(agent, key).items() >= value.items(), key
+        else:
+            assert getattr(agent, key) == value, key
+    assert agent.policy.planner.name == planner
 
 
 def test_new_planners_have_half_cheetah_and_cartpole_entries():

@@ -12,46 +12,36 @@ regmpc/CartpoleSwingup-v0:
   n_timesteps: !!float 1e4
   policy: MlpPolicy
   horizon: 25
-  population_size: 400
-  n_elites: 40
-  planner_iterations: 5
-  policy_kwargs: "dict(net_arch=[500, 500, 500])"
+  planner_kwargs: {population_size: 400, n_elites: 40, iterations: 5}
+  dynamics_kwargs: {hidden_sizes: [500, 500, 500]}
 
 regmpc/Reacher7DoF-v0:
   n_timesteps: !!float 1.5e4
   policy: MlpPolicy
   horizon: 25
-  population_size: 400
-  n_elites: 40
-  planner_iterations: 5
-  policy_kwargs: "dict(net_arch=[200, 200, 200, 200])"
+  planner_kwargs: {population_size: 400, n_elites: 40, iterations: 5}
+  dynamics_kwargs: {hidden_sizes: [200, 200, 200, 200]}
 
 regmpc/Pusher7DoF-v0:
   n_timesteps: !!float 1.5e4
   policy: MlpPolicy
   horizon: 25
-  population_size: 500
-  n_elites: 50
-  planner_iterations: 5
-  policy_kwargs: "dict(net_arch=[200, 200, 200])"
+  planner_kwargs: {population_size: 500, n_elites: 50, iterations: 5}
+  dynamics_kwargs: {hidden_sizes: [200, 200, 200]}
 
 HalfCheetah-v5:
   n_timesteps: !!float 3e5
   policy: MlpPolicy
   horizon: 30
-  population_size: 500
-  n_elites: 50
-  planner_iterations: 5
-  policy_kwargs: "dict(net_arch=[200, 200, 200, 200])"
+  planner_kwargs: {population_size: 500, n_elites: 50, iterations: 5}
+  dynamics_kwargs: {hidden_sizes: [200, 200, 200, 200]}
 
 regmpc/AntGear30-v5:     # not a PETS task; HalfCheetah's settings with the paper's Ant horizon
   n_timesteps: !!float 3e5
   policy: MlpPolicy
   horizon: 35
-  population_size: 500
-  n_elites: 50
-  planner_iterations: 5
-  policy_kwargs: "dict(net_arch=[200, 200, 200, 200])"
+  planner_kwargs: {population_size: 500, n_elites: 50, iterations: 5}
+  dynamics_kwargs: {hidden_sizes: [200, 200, 200, 200]}
 
 regmpc/TwoPhaseReactor-v0:
   n_timesteps: !!float 3e3

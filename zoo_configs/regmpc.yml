@@ -1,6 +1,6 @@
 # RegularizedMPC with CEM planning (rl_zoo3 algorithm "regmpc"): the paper's Table 3 settings.
-# Boney et al. 2019: "Optim Iters" -> planner_iterations, "Epochs" -> model_epochs (passes over all
-# data after every episode), alpha -> reg_weight, "DAE noise sigma" -> dae_noise_std; horizons
+# Boney et al. 2019: "Optim Iters" -> planner_kwargs.iterations, "Epochs" -> model_epochs (passes over
+# all data after every episode), alpha -> reg_weight, "DAE noise sigma" -> regularizer_kwargs.noise_std; horizons
 # from Table 5; CEM population / elites from PETS (Chua et al. 2018). n_timesteps = the PETS
 # episode budget. On 2 CPU cores the paper's epoch counts make each fit take minutes once the
 # buffer is large: lower model_epochs (or -params model_epochs:20) for a quick look.
@@ -17,62 +17,52 @@ regmpc/CartpoleSwingup-v0:   # 50 episodes of 200 steps
   policy: MlpPolicy
   planner: cem
   horizon: 25
-  population_size: 400
-  n_elites: 40
-  planner_iterations: 5
+  planner_kwargs: {population_size: 400, n_elites: 40, iterations: 5}
+  regularizer_kwargs: {noise_std: 0.1}
   model_epochs: 500
   reg_weight: 0.001
-  dae_noise_std: 0.1
 
 regmpc/Reacher7DoF-v0:       # 100 episodes of 150 steps
   n_timesteps: !!float 1.5e4
   policy: MlpPolicy
   planner: cem
   horizon: 25
-  population_size: 400
-  n_elites: 40
-  planner_iterations: 5
+  planner_kwargs: {population_size: 400, n_elites: 40, iterations: 5}
+  regularizer_kwargs: {noise_std: 0.1}
   model_epochs: 500
   reg_weight: 0.01
-  dae_noise_std: 0.1
 
 regmpc/Pusher7DoF-v0:        # 100 episodes of 150 steps
   n_timesteps: !!float 1.5e4
   policy: MlpPolicy
   planner: cem
   horizon: 25
-  population_size: 500
-  n_elites: 50
-  planner_iterations: 5
+  planner_kwargs: {population_size: 500, n_elites: 50, iterations: 5}
+  regularizer_kwargs: {noise_std: 0.1}
   model_epochs: 500
   reg_weight: 0.01
-  dae_noise_std: 0.1
 
 HalfCheetah-v5:              # 300 episodes of 1000 steps
   n_timesteps: !!float 3e5
   policy: MlpPolicy
   planner: cem
   horizon: 30
-  population_size: 500
-  n_elites: 50
-  planner_iterations: 5
+  planner_kwargs: {population_size: 500, n_elites: 50, iterations: 5}
+  regularizer_kwargs: {noise_std: 0.1}
   model_epochs: 100
   reg_weight: 2.0
-  dae_noise_std: 0.1
 
 regmpc/AntGear30-v5:
   n_timesteps: !!float 3e5
   policy: MlpPolicy
   planner: cem
   horizon: 35
-  population_size: 500
-  n_elites: 50
-  planner_iterations: 5
+  planner_kwargs: {population_size: 500, n_elites: 50, iterations: 5}
+  regularizer_kwargs: {noise_std: 0.3}
   model_epochs: 400
   reg_weight: 0.045
-  dae_noise_std: 0.3
 
-# Not in the paper's tables (its reactor experiment is open-loop, see issue 5): closed-loop MPC
+# Not in the paper's tables (its reactor experiment is open-loop: `regmpc reactor`): closed-loop MPC
 # on Scenario II with a 3 h horizon and the motor-control defaults.
 regmpc/TwoPhaseReactor-v0:
   n_timesteps: !!float 3e3
@@ -81,4 +71,4 @@ regmpc/TwoPhaseReactor-v0:
   horizon: 30
   model_epochs: 50
   reg_weight: 0.1
-  dae_noise_std: 0.1
+  regularizer_kwargs: {noise_std: 0.1}

@@ -15,27 +15,17 @@ regmpc/CartpoleSwingup-v0:
   policy: MlpPolicy
   planner: icem
   horizon: 25
-  population_size: 300
-  n_elites: 10
-  planner_iterations: 3
-  icem_beta: 2.0
-  icem_decay: 1.25
-  icem_keep_elites: 0.3
+  planner_kwargs: {population_size: 300, n_elites: 10, iterations: 3, beta: 2.0, decay: 1.25, keep_elites: 0.3}
+  regularizer_kwargs: {noise_std: 0.1}
   model_epochs: 500
   reg_weight: 0.001
-  dae_noise_std: 0.1
 
 HalfCheetah-v5:
   n_timesteps: !!float 3e5
   policy: MlpPolicy
   planner: icem
   horizon: 30
-  population_size: 300
-  n_elites: 10
-  planner_iterations: 3
-  icem_beta: 2.0
-  icem_decay: 1.25
-  icem_keep_elites: 0.3
+  planner_kwargs: {population_size: 300, n_elites: 10, iterations: 3, beta: 2.0, decay: 1.25, keep_elites: 0.3}
+  regularizer_kwargs: {noise_std: 0.1}
   model_epochs: 100
   reg_weight: 2.0
-  dae_noise_std: 0.1

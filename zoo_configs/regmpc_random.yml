@@ -15,17 +15,17 @@ regmpc/CartpoleSwingup-v0:
   policy: MlpPolicy
   planner: random
   horizon: 25
-  population_size: 2000
+  planner_kwargs: {population_size: 2000}
+  regularizer_kwargs: {noise_std: 0.1}
   model_epochs: 500
   reg_weight: 0.001
-  dae_noise_std: 0.1
 
 HalfCheetah-v5:
   n_timesteps: !!float 3e5
   policy: MlpPolicy
   planner: random
   horizon: 30
-  population_size: 2500
+  planner_kwargs: {population_size: 2500}
+  regularizer_kwargs: {noise_std: 0.1}
   model_epochs: 100
   reg_weight: 2.0
-  dae_noise_std: 0.1

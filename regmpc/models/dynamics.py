@@ -7,18 +7,20 @@ members are evaluated in one batched product per layer.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
 import torch
 import torch.nn.functional as F
 from torch import nn
 
+from regmpc.models.base import Dynamics, History, StatelessStep, StepFn, TransitionSource
 from regmpc.models.mlp import BatchedMLP
 from regmpc.models.normalizer import Normalizer
+from regmpc.models.propagation import check_propagation, particle_step
 from regmpc.models.training import member_indices, run_epochs, split_validation
 
 
-class ProbabilisticDynamics(nn.Module):
+class ProbabilisticDynamics(Dynamics):
     """Gaussian model of ``next_obs - obs`` (and optionally the reward) given (obs, action).
 
     Inputs and targets are standardised inside the model with statistics fitted on the training data,
@@ -30,6 +32,7 @@ class ProbabilisticDynamics(nn.Module):
     :param hidden_sizes: hidden widths, default the paper's three layers of 200.
     :param ensemble_size: number of networks E (1 for RegularizedMPC, 5 for PETS).
     :param learn_reward: also predict the reward (used when no reward function is known).
+    :param activation: module after every hidden layer (default swish / SiLU).
     """
 
     def __init__(
@@ -42,6 +45,9 @@ class ProbabilisticDynamics(nn.Module):
         activation: type[nn.Module] = nn.SiLU,
     ) -> None:
         super().__init__()
+        if ensemble_size < 1:
+            raise ValueError(f"ensemble_size must be at least 1, got {ensemble_size}.")
+        self.hidden_sizes = list(hidden_sizes)
         self.obs_dim, self.act_dim = obs_dim, act_dim
         self.ensemble_size = ensemble_size
         self.learn_reward = learn_reward
@@ -52,7 +58,39 @@ class ProbabilisticDynamics(nn.Module):
         self.max_logvar = nn.Parameter(torch.full((1, 1, self.out_dim), 0.5))
         self.min_logvar = nn.Parameter(torch.full((1, 1, self.out_dim), -10.0))
 
-    def _normalized_outputs(self, inputs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    def planning_step(self, history: History | None, n_particles: int, propagation: str) -> StatelessStep:
+        """A single network (or the members' mean) plans on :meth:`mean_step`; an ensemble with
+        particles on :func:`~regmpc.models.propagation.particle_step`. ``history`` is unused."""
+        check_propagation(propagation, n_particles, self.ensemble_size)
+        if self.ensemble_size == 1 and propagation == "expectation":
+            return StatelessStep(self.mean_step())
+        return StatelessStep(particle_step(self, propagation, n_particles))
+
+    def fit_buffer(
+        self,
+        buffer: TransitionSource,
+        epochs: int,
+        batch_size: int,
+        learning_rate: float,
+        val_fraction: float,
+        progress: bool = False,
+    ) -> dict[str, float]:
+        """:meth:`fit` on every transition in ``buffer``."""
+        device = self.min_logvar.device
+        data = {key: value.to(device) for key, value in buffer.transitions().items()}
+        return self.fit(
+            data["observations"],
+            data["actions"],
+            data["next_observations"],
+            data["rewards"],
+            epochs=epochs,
+            batch_size=batch_size,
+            learning_rate=learning_rate,
+            val_fraction=val_fraction,
+            progress=progress,
+        )
+
+    def normalized_outputs(self, inputs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(E, N, O + A) raw inputs -> normalised-target mean and bounded log-variance, each (E, N, out)."""
         out = self.net(self.input_normalizer.normalize(inputs))
         mean, logvar = out[..., : self.out_dim], out[..., self.out_dim :]
@@ -72,7 +110,7 @@ class ProbabilisticDynamics(nn.Module):
         inputs = torch.cat([obs, action], dim=-1)
         if unbatched:
             inputs = inputs.unsqueeze(0).expand(self.ensemble_size, -1, -1)
-        mean, _ = self._normalized_outputs(inputs)
+        mean, _ = self.normalized_outputs(inputs)
         change = self.target_normalizer.denormalize(mean)
         if unbatched and self.ensemble_size == 1:
             change = change[0]
@@ -81,7 +119,7 @@ class ProbabilisticDynamics(nn.Module):
         return next_obs, reward
 
     @torch.no_grad()
-    def mean_step(self) -> Callable[[torch.Tensor, torch.Tensor], tuple[torch.Tensor, torch.Tensor | None]]:
+    def mean_step(self) -> StepFn:
         """The planner's step function: :meth:`forward`'s mean prediction, made cheaper for the hot loop.
 
         The normalisers are folded into the first and last layers (computed once here, detached
@@ -170,7 +208,7 @@ class ProbabilisticDynamics(nn.Module):
         optimizer = torch.optim.Adam(self.parameters(), lr=learning_rate)
 
         def step(batch: torch.Tensor) -> float:
-            mean, logvar = self._normalized_outputs(inputs[batch])
+            mean, logvar = self.normalized_outputs(inputs[batch])
             nll = ((mean - normalized_targets[batch]) ** 2 * torch.exp(-logvar) + logvar).mean(dim=(1, 2)).sum()
             loss = nll + 0.01 * (self.max_logvar.sum() - self.min_logvar.sum())
             optimizer.zero_grad(set_to_none=True)
@@ -190,5 +228,5 @@ class ProbabilisticDynamics(nn.Module):
     def validation_mse(self, inputs: torch.Tensor, normalized_targets: torch.Tensor) -> float:
         if len(inputs) == 0:
             return float("nan")
-        mean, _ = self._normalized_outputs(inputs.unsqueeze(0).expand(self.ensemble_size, -1, -1))
+        mean, _ = self.normalized_outputs(inputs.unsqueeze(0).expand(self.ensemble_size, -1, -1))
         return float(((mean - normalized_targets) ** 2).mean())

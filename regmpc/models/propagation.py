@@ -4,10 +4,12 @@ for the planning objective, every member evaluated in one batched computation.""
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import torch
 
-from regmpc.models.dynamics import ProbabilisticDynamics
+if TYPE_CHECKING:  # the model imports this module for its planning step
+    from regmpc.models.dynamics import ProbabilisticDynamics
 
 PROPAGATIONS = ("ts_inf", "ts1", "expectation")
 
@@ -40,13 +42,13 @@ def particle_step(
 
     def sampled_change(obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """(E, K, .) rows, one block per member -> sampled changes (E, K, out) in env units."""
-        mean, logvar = model._normalized_outputs(torch.cat([obs, action], -1))
+        mean, logvar = model.normalized_outputs(torch.cat([obs, action], -1))
         return model.target_normalizer.denormalize(mean + torch.exp(0.5 * logvar) * torch.randn_like(mean))
 
     def step(obs: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
         rows = obs.shape[0]
         if propagation == "expectation":
-            mean, _ = model._normalized_outputs(torch.cat([obs, action], -1).expand(members, -1, -1))
+            mean, _ = model.normalized_outputs(torch.cat([obs, action], -1).expand(members, -1, -1))
             change = model.target_normalizer.denormalize(mean).mean(0)
         else:
             order = None

@@ -4,17 +4,19 @@ history with a linear readout predicting the next measurements (Boney et al. 201
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 
-import numpy as np
 import torch
 from torch import nn
-from tqdm.auto import tqdm
+
+from regmpc.models.base import Dynamics, History, StepFn, TransitionSource
+from regmpc.models.training import member_indices, run_epochs, split_validation
 
 SCALINGS = ("derivative", "standard")
 
 
-class RecurrentDynamics(nn.Module):
-    """One-layer LSTM (default 80 units) + linear readout: ``o_{t+1} = o_t + readout(h_t)`` in scaled units.
+class RecurrentDynamics(Dynamics):
+    """LSTM (default one layer of 80 units) + linear readout: ``o_{t+1} = o_t + readout(h_t)`` in scaled units.
 
     With ``scaling="derivative"`` (the paper's option) each measured variable is divided by the
     standard deviation of its one-step changes (times one common factor that gives the scaled
@@ -22,6 +24,11 @@ class RecurrentDynamics(nn.Module):
     ``"standard"`` divides by each variable's standard deviation. Controls are standardised.
 
     :param obs_dim: measurements O. :param act_dim: controls A.
+    :param hidden_sizes: the LSTM's layers, all of one width (the paper's reactor: [80]).
+    :param scaling: "derivative" or "standard", as above.
+    :param window: training window in steps; while planning, the LSTM is warmed up on the last
+        ``window - horizon`` steps (at least one) so warm-up plus rollout spans about one window.
+    :param learn_reward: must be False: the LSTM predicts the measurements only.
     """
 
     obs_mean: torch.Tensor
@@ -29,13 +36,33 @@ class RecurrentDynamics(nn.Module):
     act_mean: torch.Tensor
     act_scale: torch.Tensor
 
-    def __init__(self, obs_dim: int, act_dim: int, hidden_size: int = 80, num_layers: int = 1, scaling: str = "derivative"):
+    def __init__(
+        self,
+        obs_dim: int,
+        act_dim: int,
+        hidden_sizes: Sequence[int] = (80,),
+        scaling: str = "derivative",
+        window: int = 50,
+        learn_reward: bool = False,
+    ) -> None:
         super().__init__()
         if scaling not in SCALINGS:
             raise ValueError(f"Unknown scaling {scaling!r}; choose one of {', '.join(SCALINGS)}.")
-        self.obs_dim, self.act_dim, self.scaling = obs_dim, act_dim, scaling
-        self.lstm = nn.LSTM(obs_dim + act_dim, hidden_size, num_layers, batch_first=True)
-        self.readout = nn.Linear(hidden_size, obs_dim)
+        if len(hidden_sizes) < 1 or len(set(hidden_sizes)) != 1:
+            raise ValueError(
+                f"The recurrent model takes hidden_sizes as layers of one width, e.g. [80], got {list(hidden_sizes)}."
+            )
+        if window < 2:
+            raise ValueError(f"The recurrent model's window must be at least 2 steps, got {window}.")
+        if learn_reward:
+            raise ValueError(
+                "dynamics='recurrent' predicts the measurements only: pass reward_fn=(obs, action, next_obs) -> reward, "
+                "or use an environment with a registered reward."
+            )
+        self.obs_dim, self.act_dim, self.scaling, self.window = obs_dim, act_dim, scaling, window
+        self.hidden_sizes = list(hidden_sizes)
+        self.lstm = nn.LSTM(obs_dim + act_dim, hidden_sizes[0], len(hidden_sizes), batch_first=True)
+        self.readout = nn.Linear(hidden_sizes[0], obs_dim)
         for name, size in (("obs_mean", obs_dim), ("obs_scale", obs_dim), ("act_mean", act_dim), ("act_scale", act_dim)):
             self.register_buffer(name, torch.zeros(size) if name.endswith("mean") else torch.ones(size))
 
@@ -71,6 +98,41 @@ class RecurrentDynamics(nn.Module):
         self.act_mean.copy_(flat_act.mean(0))
         act_spread = flat_act.std(0)
         self.act_scale.copy_(torch.where(act_spread > 1e-8, act_spread, torch.ones_like(act_spread)))
+
+    # ------------------------------------------------------------------ the dynamics interface
+    def history_length(self, horizon: int) -> int:
+        return max(1, self.window - horizon)
+
+    def planning_step(self, history: History | None, n_particles: int, propagation: str) -> RecurrentPlanningStep:
+        """Every rollout starts from each start state's LSTM state after ``history`` (None: a fresh state)."""
+        if n_particles != 1 or propagation != "expectation":
+            raise ValueError("dynamics='recurrent' is a single network: use n_particles=1 and propagation='expectation'.")
+        if history is None:
+            raise ValueError("The recurrent model plans from a history: pass the recent past (it may be empty).")
+        return RecurrentPlanningStep(self, self.warm_state(*history))
+
+    def fit_buffer(
+        self,
+        buffer: TransitionSource,
+        epochs: int,
+        batch_size: int,
+        learning_rate: float,
+        val_fraction: float,
+        progress: bool = False,
+    ) -> dict[str, float]:
+        """:meth:`fit_windows` on the buffer's windows of ``window`` steps (shorter while no episode is that long)."""
+        window = self.window
+        windows = buffer.transition_windows(window)
+        while len(windows["observations"]) == 0 and window > 1:
+            window = max(1, window // 2)
+            windows = buffer.transition_windows(window)
+        device = self.obs_mean.device
+        observations, actions, next_observations = (
+            windows[key].to(device) for key in ("observations", "actions", "next_observations")
+        )
+        return self.fit_windows(
+            observations, actions, next_observations, epochs, batch_size, learning_rate, val_fraction, progress
+        )
 
     # ------------------------------------------------------------------ prediction
     def step_scaled(
@@ -162,8 +224,7 @@ class RecurrentDynamics(nn.Module):
         """
         n_episodes, steps = actions.shape[:2]
         window = min(window, steps)
-        order = torch.randperm(n_episodes, generator=generator)
-        n_val = int(n_episodes * val_fraction) if n_episodes >= 10 else 0
+        train_episodes, val_episodes = split_validation(n_episodes, val_fraction, generator)
         starts = torch.arange(0, steps - window + 1, window // 2 or 1)
         index = starts[:, None] + torch.arange(window)
 
@@ -176,7 +237,7 @@ class RecurrentDynamics(nn.Module):
             )
 
         self.fit_scaling(observations[:, :-1], actions, observations[:, 1:])
-        return self._train(crops(order[n_val:]), crops(order[:n_val]), epochs, batch_size, learning_rate, progress, generator)
+        return self._train(crops(train_episodes), crops(val_episodes), epochs, batch_size, learning_rate, progress, generator)
 
     def fit_windows(
         self,
@@ -196,11 +257,10 @@ class RecurrentDynamics(nn.Module):
         :param observations, next_observations: (N, W, O); :param actions: (N, W, A).
         """
         self.fit_scaling(observations, actions, next_observations)
-        order = torch.randperm(len(observations), generator=generator)
-        n_val = int(len(order) * val_fraction) if len(order) >= 10 else 0
+        train_rows, val_rows = split_validation(len(observations), val_fraction, generator)
         windows = (observations, actions, next_observations)
-        train = tuple(part[order[n_val:]] for part in windows)
-        val = tuple(part[order[:n_val]] for part in windows)
+        train = tuple(part[train_rows] for part in windows)
+        val = tuple(part[val_rows] for part in windows)
         return self._train(train, val, epochs, batch_size, learning_rate, progress, generator)  # type: ignore[arg-type]
 
     def _train(
@@ -226,17 +286,18 @@ class RecurrentDynamics(nn.Module):
             output, _ = self.lstm(x)
             return ((x[..., : self.obs_dim] + self.readout(output) - y) ** 2).mean()
 
-        train_mse = float("nan")
+        def step(batch: torch.Tensor) -> float:
+            loss = loss_of(inputs[batch[0]], targets[batch[0]])
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            optimizer.step()
+            return loss.item()
+
         with torch.enable_grad():
-            for _ in tqdm(range(epochs), desc="LSTM", disable=not progress, leave=False):
-                losses = []
-                for batch in torch.randperm(len(inputs), generator=generator).split(batch_size):
-                    loss = loss_of(inputs[batch], targets[batch])
-                    optimizer.zero_grad(set_to_none=True)
-                    loss.backward()
-                    optimizer.step()
-                    losses.append(loss.item())
-                train_mse = float(np.mean(losses)) if losses else float("nan")
+            indices = member_indices(len(inputs), 1, False, generator)
+            train_mse = (
+                run_epochs(step, indices, epochs, batch_size, "LSTM", progress, generator) if len(inputs) else float("nan")
+            )
         val_mse = float("nan")
         if len(val[0]):
             with torch.no_grad():
@@ -255,7 +316,7 @@ class RecurrentPlanningStep:
     def __init__(self, model: RecurrentDynamics, state: tuple[torch.Tensor, torch.Tensor]) -> None:
         self.model, self.state = model, state
 
-    def begin(self, n_candidates: int):
+    def begin(self, n_candidates: int) -> StepFn:
         model = self.model
         carry = tuple(part.repeat_interleave(n_candidates, dim=1) for part in self.state)
 

@@ -1,4 +1,4 @@
-"""Planners over an objective on action sequences, and the objective itself."""
+"""Planners over an objective on action sequences, the objective itself, and the planners by name."""
 
 from regmpc.planning.adam import AdamPlanner
 from regmpc.planning.base import Planner
@@ -7,11 +7,9 @@ from regmpc.planning.icem import ICEMPlanner
 from regmpc.planning.mppi import MPPIPlanner
 from regmpc.planning.objective import Objective, TrajectoryObjective
 from regmpc.planning.random_shooting import RandomShootingPlanner
-
-PLANNERS = ("cem", "adam", "mppi", "icem", "random")
+from regmpc.planning.registry import make_planner, planner_class, planner_names, planner_settings, register_planner
 
 __all__ = [
-    "PLANNERS",
     "AdamPlanner",
     "CEMPlanner",
     "ICEMPlanner",
@@ -20,4 +18,9 @@ __all__ = [
     "Planner",
     "RandomShootingPlanner",
     "TrajectoryObjective",
+    "make_planner",
+    "planner_class",
+    "planner_names",
+    "planner_settings",
+    "register_planner",
 ]

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import logging
-from typing import Any
+from typing import Any, ClassVar
 
 import torch
 
@@ -15,8 +15,16 @@ logger = logging.getLogger("regmpc")
 class Planner:
     """Searches action sequences (B, H, A) maximising ``objective``, within [low, high] per action."""
 
+    name: ClassVar[str] = ""
+    """The name it is registered under (``planner=name``); set by ``register_planner``."""
     n_kept: int = 0
     """Sequences the planner carries from one time step to the next (iCEM's elites); 0: none."""
+
+    @staticmethod
+    def sample_settings(trial: Any) -> dict[str, Any]:
+        """An Optuna search space over this planner's own main settings: ``planner_kwargs`` drawn
+        from ``trial`` (the zoo's ``-optimize``); none by default."""
+        return {}
 
     def plan(
         self,

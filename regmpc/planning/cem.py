@@ -8,8 +8,10 @@ import torch
 
 from regmpc.planning.base import Planner, fall_back_where_failed, finite_or_minus_inf
 from regmpc.planning.objective import Objective
+from regmpc.planning.registry import register_planner
 
 
+@register_planner("cem")
 class CEMPlanner(Planner):
     """PETS-style CEM: truncated-normal samples around a mean plan, refit to the elites.
 
@@ -39,7 +41,7 @@ class CEMPlanner(Planner):
                 f"CEM needs population_size >= 1 and 1 <= n_elites <= population_size, got {population_size} and {n_elites}."
             )
         if iterations < 1:
-            raise ValueError(f"CEM needs at least one iteration, got planner_iterations={iterations}.")
+            raise ValueError(f"CEM needs at least one iteration, got iterations={iterations}.")
         if not 0.0 <= momentum < 1.0:
             raise ValueError(f"CEM momentum must be in [0, 1), got {momentum}.")
         self.population_size = population_size

@@ -10,8 +10,10 @@ import torch
 from regmpc.planning.base import Planner, fall_back_where_failed, finite_or_minus_inf
 from regmpc.planning.colored_noise import colored_noise
 from regmpc.planning.objective import Objective
+from regmpc.planning.registry import register_planner
 
 
+@register_planner("icem")
 class ICEMPlanner(Planner):
     """CEM with temporally correlated samples, a shrinking population and memory of elites.
 
@@ -54,7 +56,7 @@ class ICEMPlanner(Planner):
             )
         if iterations < 1 or decay < 1.0 or not 0.0 <= keep_elites <= 1.0 or beta < 0.0:
             raise ValueError(
-                "iCEM needs planner_iterations >= 1, icem_decay >= 1, 0 <= icem_keep_elites <= 1 and icem_beta >= 0, "
+                "iCEM needs iterations >= 1, decay >= 1, 0 <= keep_elites <= 1 and beta >= 0, "
                 f"got {iterations}, {decay}, {keep_elites} and {beta}."
             )
         if not 0.0 <= momentum < 1.0 or initial_std <= 0.0:
@@ -65,6 +67,10 @@ class ICEMPlanner(Planner):
         self.beta, self.decay, self.keep_elites = beta, decay, keep_elites
         self.momentum, self.initial_std = momentum, initial_std
         self.n_kept = math.ceil(keep_elites * n_elites) if keep_elites > 0 else 0
+
+    @staticmethod
+    def sample_settings(trial: Any) -> dict[str, Any]:
+        return {"beta": trial.suggest_float("icem_beta", 0.0, 3.0)}
 
     def population_at(self, iteration: int) -> int:
         """Sampled sequences in ``iteration`` (0-based), before kept elites and the mean are added."""

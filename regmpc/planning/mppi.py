@@ -8,6 +8,7 @@ import torch
 
 from regmpc.planning.base import Planner, fall_back_where_failed, finite_or_minus_inf
 from regmpc.planning.objective import Objective
+from regmpc.planning.registry import register_planner
 
 
 def mppi_weights(returns: torch.Tensor, temperature: float) -> torch.Tensor:
@@ -15,6 +16,7 @@ def mppi_weights(returns: torch.Tensor, temperature: float) -> torch.Tensor:
     return torch.softmax(finite_or_minus_inf(returns) / temperature, dim=-1)
 
 
+@register_planner("mppi")
 class MPPIPlanner(Planner):
     """Gaussian perturbations of the mean plan, averaged with weights ``softmax(return / temperature)``.
 
@@ -29,11 +31,15 @@ class MPPIPlanner(Planner):
     ) -> None:
         if population_size < 1 or iterations < 1 or temperature <= 0 or noise_std <= 0:
             raise ValueError(
-                "MPPI needs population_size >= 1, planner_iterations >= 1, mppi_temperature > 0 and mppi_noise_std > 0, "
+                "MPPI needs population_size >= 1, iterations >= 1, temperature > 0 and noise_std > 0, "
                 f"got {population_size}, {iterations}, {temperature} and {noise_std}."
             )
         self.population_size, self.iterations = population_size, iterations
         self.temperature, self.noise_std = temperature, noise_std
+
+    @staticmethod
+    def sample_settings(trial: Any) -> dict[str, Any]:
+        return {"temperature": trial.suggest_float("mppi_temperature", 0.01, 10.0, log=True)}
 
     def plan(
         self,

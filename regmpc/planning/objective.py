@@ -9,14 +9,14 @@ from typing import Any, Protocol
 
 import torch
 
-StepFn = Callable[[torch.Tensor, torch.Tensor], tuple[torch.Tensor, torch.Tensor | None]]
-"""(obs (M, O), scaled action (M, A)) -> (next obs (M, O), learned reward (M,) or None)."""
+from regmpc.common.types import RewardFn, StepFn, TerminationFn
 
-RewardFn = Callable[[torch.Tensor, torch.Tensor, torch.Tensor], torch.Tensor]
-"""(obs (M, O), env-unit action (M, A), next obs (M, O)) -> reward (M,)."""
 
-TerminationFn = Callable[[torch.Tensor, torch.Tensor, torch.Tensor], torch.Tensor]
-"""(obs (M, O), env-unit action (M, A), next obs (M, O)) -> terminated (M,) bool."""
+class PlanningStep(Protocol):
+    """A model's step for planning rollouts; ``begin(n_candidates)`` gives the step function of one
+    rollout of ``n_candidates`` sequences per start state (a recurrent model starts its state there)."""
+
+    def begin(self, n_candidates: int) -> StepFn: ...
 
 
 class Penalty(Protocol):
@@ -31,8 +31,7 @@ class TrajectoryObjective:
     """``G_reg = sum_t r_t - reg_weight * sum_tau penalty(x_tau)`` for B start states at once.
 
     :param start_obs: (B, O) the states each planning problem starts from.
-    :param step_fn: one step of the model, on scaled actions; or an object whose ``begin(n_candidates)``
-        returns such a function for one rollout (a recurrent model carrying its state).
+    :param step: the model's planning step (see :class:`PlanningStep`), on scaled actions.
     :param reward_fn: known reward in environment units; None to use the model's learned reward.
     :param termination_fn: imagined termination; rewards after a terminal step are not counted.
     :param regularizer: anything with ``penalty(obs_seq, act_seq, mask)``; None for no penalty.
@@ -43,7 +42,7 @@ class TrajectoryObjective:
     def __init__(
         self,
         start_obs: torch.Tensor,
-        step_fn: StepFn,
+        step: PlanningStep,
         reward_fn: RewardFn | None = None,
         termination_fn: TerminationFn | None = None,
         regularizer: Penalty | None = None,
@@ -51,7 +50,7 @@ class TrajectoryObjective:
         unscale_action: Callable[[torch.Tensor], torch.Tensor] | None = None,
     ) -> None:
         self.start_obs = start_obs
-        self.step_fn = step_fn
+        self.step = step
         self.reward_fn = reward_fn
         self.termination_fn = termination_fn
         self.regularizer = regularizer if reg_weight != 0.0 else None
@@ -74,8 +73,7 @@ class TrajectoryObjective:
         obs = self.start_obs.unsqueeze(1).expand(-1, n_candidates, -1).reshape(n_rows, -1)
         observations: list[torch.Tensor] = [obs]
         learned_rewards: list[torch.Tensor] = []
-        begin = getattr(self.step_fn, "begin", None)  # a recurrent model's step carries its state per rollout
-        step_fn = begin(n_candidates) if begin is not None else self.step_fn
+        step_fn = self.step.begin(n_candidates)
         for t in range(horizon):
             obs, learned_reward = step_fn(obs, step_actions[t])
             observations.append(obs)

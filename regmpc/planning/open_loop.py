@@ -7,7 +7,8 @@ from collections.abc import Callable
 from typing import Any
 
 import torch
-from tqdm.auto import tqdm
+
+from regmpc.planning.gradient import projected_adam
 
 CostFn = Callable[[torch.Tensor], tuple[torch.Tensor, dict[str, Any]]]
 """(B, H, A) control sequences -> (cost (B,), info); lower is better."""
@@ -31,30 +32,15 @@ def optimize_open_loop(
     """
     if iterations < 0 or learning_rate <= 0:
         raise ValueError(f"optimize_open_loop needs iterations >= 0 and learning_rate > 0, got {iterations}, {learning_rate}.")
-    plan = initial.clamp(low, high).clone().requires_grad_(True)
-    optimizer = torch.optim.Adam([plan], lr=learning_rate)
-    best_plan = plan.detach().clone()
-    best_cost = torch.full((initial.shape[0],), torch.inf)
-    history = []
-    bar = tqdm(range(iterations + 1), desc="open-loop Adam", disable=not progress, leave=False)
-    with torch.enable_grad():
-        for iteration in bar:
-            cost, _ = cost_fn(plan)
-            finite = torch.isfinite(cost)
-            values = torch.where(finite, cost.detach(), torch.full_like(cost, torch.inf))
-            history.append(values)
-            improved = values < best_cost
-            best_plan = torch.where(improved[:, None, None], plan.detach(), best_plan)
-            best_cost = torch.where(improved, values, best_cost)
-            if iteration % 100 == 0:
-                bar.set_postfix(cost=f"{float(best_cost.min()):.4g}")
-            if iteration == iterations:
-                break
-            (gradient,) = torch.autograd.grad(torch.where(finite, cost, torch.zeros_like(cost)).sum(), plan)
-            plan.grad = torch.nan_to_num(gradient, nan=0.0, posinf=0.0, neginf=0.0)
-            optimizer.step()
-            with torch.no_grad():
-                plan.clamp_(low, high)
+    best_plan, best_score, history = projected_adam(
+        lambda plan: -cost_fn(plan)[0],
+        initial.clamp(low, high),
+        low,
+        high,
+        iterations,
+        learning_rate,
+        progress="open-loop Adam" if progress else None,
+    )
     with torch.no_grad():
         _, info = cost_fn(best_plan)
-    return best_plan, {"cost": best_cost, "history": torch.stack(history), "info": info}
+    return best_plan, {"cost": -best_score, "history": -history, "info": info}

@@ -8,8 +8,10 @@ import torch
 
 from regmpc.planning.base import Planner, fall_back_where_failed, finite_or_minus_inf
 from regmpc.planning.objective import Objective
+from regmpc.planning.registry import register_planner
 
 
+@register_planner("random")
 class RandomShootingPlanner(Planner):
     """Evaluates ``population_size`` sequences drawn uniformly within the bounds (plus the warm start)
     in one objective call and returns the best.

@@ -9,8 +9,11 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import regmpc
 from regmpc import RegularizedMPC
+from tests.helpers import tiny_networks
 
-TINY = dict(horizon=5, population_size=32, n_elites=4, model_epochs=2, batch_size=64, policy_kwargs=dict(net_arch=[32]))
+TINY = dict(
+    horizon=5, planner_kwargs=dict(population_size=32, n_elites=4), model_epochs=2, batch_size=64, **tiny_networks([32])
+)
 
 
 def test_ant_gear30_is_ant_v5_with_gear_30():

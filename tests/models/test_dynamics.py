@@ -51,7 +51,7 @@ def test_learned_reward_and_ensemble_shapes():
 def test_log_variance_stays_within_learned_bounds():
     model = ProbabilisticDynamics(2, 1, hidden_sizes=(8,))
     inputs = torch.randn(1, 50, 3) * 100
-    _, logvar = model._normalized_outputs(inputs)
+    _, logvar = model.normalized_outputs(inputs)
     # Soft bounds (PETS): a softplus past the bound, so at most a hair beyond it.
     assert (logvar <= model.max_logvar + 1e-3).all() and (logvar >= model.min_logvar - 1e-3).all()
 

@@ -1,7 +1,7 @@
 import pytest
 import torch
 
-from regmpc.models import ProbabilisticDynamics
+from regmpc.models import ProbabilisticDynamics, StatelessStep
 from regmpc.models.propagation import check_propagation, particle_step
 from regmpc.planning.objective import ParticleObjective, TrajectoryObjective
 
@@ -52,7 +52,7 @@ def test_particle_objective_averages_particles():
     def reward(obs, action, next_obs):
         return next_obs[:, 0]
 
-    inner = TrajectoryObjective(torch.zeros(2, 1), particle_step(member_offset_ensemble(), "ts_inf", 3), reward)
+    inner = TrajectoryObjective(torch.zeros(2, 1), StatelessStep(particle_step(member_offset_ensemble(), "ts_inf", 3)), reward)
     returns, info = ParticleObjective(inner, 3)(torch.zeros(2, 4, 2, 1))
     assert returns.shape == (2, 4) and info["rewards"].shape == (2, 4, 2)
     torch.testing.assert_close(returns, torch.full((2, 4), 3.0), atol=1e-4, rtol=0)  # (1 + 2) mean over members 0, 1, 2

@@ -15,7 +15,7 @@ def _delayed_system(n: int, steps: int) -> tuple[torch.Tensor, torch.Tensor]:
 
 def test_lstm_learns_a_delayed_system():
     states, controls = _delayed_system(160, 60)
-    model = RecurrentDynamics(1, 1, hidden_size=32, scaling="standard")
+    model = RecurrentDynamics(1, 1, [32], scaling="standard")
     metrics = model.fit(states, controls, epochs=25, window=30, batch_size=64, learning_rate=3e-3)
     assert metrics["val_mse"] < 0.05
     test_states, test_controls = _delayed_system(8, 60)
@@ -26,7 +26,7 @@ def test_lstm_learns_a_delayed_system():
 
 
 def test_step_matches_the_fused_lstm_and_derivative_scaling():
-    model = RecurrentDynamics(3, 2, hidden_size=8, num_layers=2)
+    model = RecurrentDynamics(3, 2, [8, 8])
     x = torch.randn(4, 1, 5)
     with torch.no_grad():
         output, _ = model.lstm(x)
@@ -47,7 +47,7 @@ def test_fit_on_windows_and_plan_from_a_warmed_up_state():
     starts = torch.arange(0, 41, 10)
     index = starts[:, None] + torch.arange(20)
     windows = (states[:, index].flatten(0, 1), controls[:, index].flatten(0, 1), states[:, index + 1].flatten(0, 1))
-    model = RecurrentDynamics(1, 1, hidden_size=32, scaling="standard")
+    model = RecurrentDynamics(1, 1, [32], scaling="standard")
     metrics = model.fit_windows(*windows, epochs=25, batch_size=64, learning_rate=3e-3)
     assert metrics["val_mse"] < 0.05
 

@@ -1,6 +1,7 @@
 import pytest
 import torch
 
+from regmpc.models import StatelessStep
 from regmpc.planning import ICEMPlanner, TrajectoryObjective
 from regmpc.planning.colored_noise import colored_noise
 
@@ -55,7 +56,7 @@ def reach_two(obs, action, next_obs):
 
 def test_population_decays_as_configured_and_elites_are_reused():
     planner = ICEMPlanner(population_size=100, n_elites=10, iterations=4, decay=2.0, keep_elites=0.3)
-    objective = CountingObjective(TrajectoryObjective(torch.zeros(2, 1), integrator, reach_two))
+    objective = CountingObjective(TrajectoryObjective(torch.zeros(2, 1), StatelessStep(integrator), reach_two))
     previous = torch.full((2, 3, 5, 1), 0.7)
     _, info = planner.plan(objective, torch.zeros(2, 5, 1), LOW, HIGH, previous_elites=previous)
     kept = 3  # ceil(0.3 * 10)
@@ -74,7 +75,7 @@ def test_population_decays_as_configured_and_elites_are_reused():
 
 def test_returns_the_best_sequence_evaluated_and_finds_the_optimum():
     planner = ICEMPlanner(population_size=300, n_elites=10, iterations=6)
-    objective = CountingObjective(TrajectoryObjective(torch.zeros(3, 1), integrator, reach_two))
+    objective = CountingObjective(TrajectoryObjective(torch.zeros(3, 1), StatelessStep(integrator), reach_two))
     plan, info = planner.plan(objective, torch.zeros(3, 5, 1), LOW, HIGH)
     assert (plan >= -1).all() and (plan <= 1).all()
     returns, _ = objective.objective(plan.unsqueeze(1))
@@ -85,7 +86,7 @@ def test_returns_the_best_sequence_evaluated_and_finds_the_optimum():
 
 
 def test_bad_icem_settings_are_rejected():
-    with pytest.raises(ValueError, match="icem_decay"):
+    with pytest.raises(ValueError, match="decay"):
         ICEMPlanner(decay=0.5)
     with pytest.raises(ValueError, match="n_elites"):
         ICEMPlanner(population_size=5, n_elites=10)

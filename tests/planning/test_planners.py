@@ -3,15 +3,18 @@ import logging
 import pytest
 import torch
 
-from regmpc.models import DenoisingAutoencoder, GaussianDensity
+from regmpc.models import DenoisingAutoencoder, GaussianDensity, StatelessStep
 from regmpc.planning import AdamPlanner, CEMPlanner, ICEMPlanner, MPPIPlanner, RandomShootingPlanner, TrajectoryObjective
 from regmpc.planning.mppi import mppi_weights
 
 LOW, HIGH = -torch.ones(1), torch.ones(1)
 
 
-def integrator(obs, action):
+def step_integrator(obs, action):
     return obs + action, None
+
+
+integrator = StatelessStep(step_integrator)
 
 
 def reach_two(obs, action, next_obs):
@@ -110,7 +113,7 @@ def test_objective_uses_env_units_for_the_reward():
 def test_bad_planner_settings_are_rejected():
     with pytest.raises(ValueError, match="n_elites"):
         CEMPlanner(population_size=10, n_elites=20)
-    with pytest.raises(ValueError, match="planner_lr"):
+    with pytest.raises(ValueError, match="learning_rate"):
         AdamPlanner(learning_rate=0.0)
 
 

@@ -15,20 +15,20 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from regmpc.archive import atomic_destination
+from regmpc.common.archive import atomic_destination
 
 ENV_ID = "Pendulum-v1"
 TIMESTEPS = 1600  # one random episode, then seven episodes of MPC
 SETTINGS = dict(
     planner="cem",
+    planner_kwargs=dict(population_size=300, n_elites=30),
     horizon=20,
-    population_size=300,
-    n_elites=30,
     model_epochs=50,
     batch_size=32,
+    dynamics_kwargs=dict(hidden_sizes=[128, 128, 128]),
     regularizer="dae",
+    regularizer_kwargs=dict(hidden_sizes=[128, 128, 128]),
     reg_weight=0.1,
-    policy_kwargs=dict(net_arch=[128, 128, 128]),
     seed=0,
 )
 
@@ -45,9 +45,10 @@ class RandomActions:
 
 
 def run_demo(output: pathlib.Path, progress: bool = True, timesteps: int = TIMESTEPS) -> dict:
-    from regmpc import RegularizedMPC, plots
-    from regmpc.cli import evaluate
-    from regmpc.reporting import EpisodeTable
+    from regmpc.app import plots
+    from regmpc.common.evaluation import evaluate
+    from regmpc.common.reporting import EpisodeTable
+    from regmpc.regmpc import RegularizedMPC
 
     torch.set_num_threads(2)
     output.mkdir(parents=True, exist_ok=True)

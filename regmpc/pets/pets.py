@@ -9,14 +9,16 @@ from typing import Any
 
 from stable_baselines3.common.type_aliases import GymEnv
 
-from regmpc.policies import MPCPolicy
-from regmpc.regmpc import RegularizedMPC
+from regmpc.regmpc import MPCPolicy, RegularizedMPC
+
+ENSEMBLE_SIZE = 5
 
 
 class PETS(RegularizedMPC):
     """Probabilistic ensembles with trajectory sampling.
 
-    :param ensemble_size: networks, each trained on its own bootstrap resample (PETS: 5).
+    :param dynamics_kwargs: the ensemble's settings; ``ensemble_size`` defaults to PETS's 5
+        networks, each trained on its own bootstrap resample.
     :param n_particles: particles per candidate sequence (PETS: 20).
     :param propagation: "ts_inf" (PETS's default), "ts1" or "expectation".
     :param model_epochs: passes over the data after every episode (PETS: 5).
@@ -29,22 +31,22 @@ class PETS(RegularizedMPC):
         self,
         policy: str | type[MPCPolicy] | GymEnv = "MlpPolicy",
         env: GymEnv | str | None = None,
-        ensemble_size: int = 5,
+        dynamics_kwargs: dict[str, Any] | None = None,
         n_particles: int = 20,
         propagation: str = "ts_inf",
         model_epochs: int = 5,
         regularizer: str = "none",
-        planner: str = "cem",
         **kwargs: Any,
     ) -> None:
+        if "ensemble_size" not in kwargs:  # 0.1's flat keyword, translated by RegularizedMPC
+            dynamics_kwargs = {"ensemble_size": ENSEMBLE_SIZE, **(dynamics_kwargs or {})}
         super().__init__(
             policy,
             env,
-            ensemble_size=ensemble_size,
+            dynamics_kwargs=dynamics_kwargs,
             n_particles=n_particles,
             propagation=propagation,
             model_epochs=model_epochs,
             regularizer=regularizer,
-            planner=planner,
             **kwargs,
         )

@@ -10,24 +10,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 
-from regmpc.archive import atomic_destination
-
-
-def _figure(rows: int = 1, columns: int = 1, size: tuple[float, float] = (7.0, 4.0)):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    figure = Figure(figsize=size, dpi=100)
-    FigureCanvasAgg(figure)
-    return figure, figure.subplots(rows, columns, squeeze=False)
-
-
-def _save(figure, path: str | pathlib.Path) -> pathlib.Path:
-    destination = pathlib.Path(path)
-    figure.tight_layout()
-    with atomic_destination(destination) as temporary:
-        figure.savefig(temporary, format="png")
-    return destination
+from regmpc.common.figures import new_figure, save_figure
 
 
 def zoo_runs(log_folder: str | pathlib.Path, algo: str, env_id: str) -> list[pathlib.Path]:
@@ -67,7 +50,7 @@ def plot_learning_curves(
     """Mean and spread (min-max) over runs of the current and the best-so-far return per algorithm,
     against environment steps. ``curves`` maps a label to its runs' (timesteps, returns);
     ``references`` draws labelled horizontal lines (a random policy's return, say)."""
-    figure, axes = _figure(1, 2, (11.0, 4.0))
+    figure, axes = new_figure(1, 2, (11.0, 4.0))
     for label, runs in curves.items():
         end = min(steps[-1] for steps, _ in runs)
         grid = np.linspace(min(steps[0] for steps, _ in runs), end, 100)
@@ -82,7 +65,7 @@ def plot_learning_curves(
         axis.set_ylabel(name)
         axis.legend(fontsize=8)
         axis.set_title(title)
-    return _save(figure, output)
+    return save_figure(figure, output)
 
 
 def zoo_learning_curves(
@@ -126,18 +109,12 @@ def imagination_vs_reality(agent, env: gym.Env, step: int, seed: int = 0) -> dic
             raise ValueError(f"The episode ended before step {step}; choose an earlier step.")
     policy = agent.policy
     observation = torch.as_tensor(np.asarray(obs), dtype=torch.float32).reshape(1, -1)
-    initial = (
-        torch.as_tensor(state[0], dtype=torch.float32) if state is not None else torch.zeros(1, policy.horizon, policy.act_dim)
-    )
+    horizon = policy.settings.horizon
+    initial = torch.as_tensor(state[0], dtype=torch.float32) if state is not None else torch.zeros(1, horizon, policy.act_dim)
     results = {}
-    weight = policy.reg_weight
-    for label, reg_weight in (("with penalty", weight), ("without penalty", 0.0)):
-        policy.reg_weight = reg_weight
-        try:
-            with torch.no_grad():
-                plan, info = policy.plan(observation, initial)
-        finally:
-            policy.reg_weight = weight
+    for label, reg_weight in (("with penalty", None), ("without penalty", 0.0)):
+        with torch.no_grad():
+            plan, info = policy.plan(observation, initial, reg_weight=reg_weight)
         env_actions = policy.unscale_action(plan[0].cpu().numpy())
         results[label] = {
             "imagined": info["imagined_rewards"][0].cpu().numpy(),
@@ -148,7 +125,7 @@ def imagination_vs_reality(agent, env: gym.Env, step: int, seed: int = 0) -> dic
 
 def plot_imagination(results: dict[str, dict[str, np.ndarray]], output: str | pathlib.Path, title: str = "") -> pathlib.Path:
     """Imagined vs real per-step rewards of the plans, one panel per planning variant."""
-    figure, axes = _figure(1, len(results), (5.5 * len(results), 3.8))
+    figure, axes = new_figure(1, len(results), (5.5 * len(results), 3.8))
     for axis, (label, curves) in zip(axes[0], results.items()):
         steps = np.arange(1, len(curves["imagined"]) + 1)
         axis.plot(steps, curves["imagined"], label="imagined (model)")
@@ -158,4 +135,4 @@ def plot_imagination(results: dict[str, dict[str, np.ndarray]], output: str | pa
         axis.set_xlabel("step of the plan")
         axis.set_ylabel("reward")
         axis.legend(fontsize=8)
-    return _save(figure, output)
+    return save_figure(figure, output)

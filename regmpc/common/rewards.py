@@ -1,4 +1,8 @@
-"""Known reward and termination functions, looked up by environment id.
+"""Known reward and termination functions: the environment's own, else looked up by environment id.
+
+An environment of this project offers its reward one way, ``env.torch_reward_functions()`` ->
+``(reward_fn, termination_fn)``; Gymnasium's own tasks (and gear-30 Ant, which is Gymnasium's Ant
+with the same observations) are registered here by id. Nothing here imports an environment.
 
 The paper assumes the reward is a known function of observations and actions. Each function here
 takes ``(obs, action, next_obs)`` batched on the first dimensions, actions in the environment's own
@@ -13,14 +17,13 @@ stands in: the trapezoid rule for the displacement over the step's sub-steps.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
+from typing import Any
 
-import numpy as np
 import torch
-from regmpc_envs.pets_tasks import CartpoleSwingupEnv, Pusher7DoFEnv, Reacher7DoFEnv
-from regmpc_envs.two_phase_reactor import SCENARIOS, reactor_reward
 
-from regmpc.planning.objective import RewardFn, TerminationFn
+from regmpc.common.types import RewardFn, TerminationFn
 
 
 @dataclass(frozen=True)
@@ -146,12 +149,38 @@ for _env_id, _spec in {
 }.items():
     register_reward(_env_id, _spec)
 
-# The project's own environments (envs/, import name regmpc_envs).
+# gear-30 Ant is Gymnasium's Ant with stronger motors: the same observations and reward.
 register_reward("regmpc/AntGear30-v5", _REGISTRY["Ant-v5"])
-_reactor_reward, _reactor_termination = reactor_reward(np.asarray(SCENARIOS["production_change"].targets))
-register_reward(
-    "regmpc/TwoPhaseReactor-v0",
-    RewardSpec(_reactor_reward, _reactor_termination, note="the default scenario's targets; other scenarios bring their own"),
-)
-for _task in (CartpoleSwingupEnv, Reacher7DoFEnv, Pusher7DoFEnv):
-    register_reward(_task.env_id, RewardSpec(_task.torch_reward))
+
+
+def known_reward(vec_env: Any) -> RewardSpec | None:
+    """The reward the agents use for the first environment of ``vec_env`` (a VecEnv): its own
+    ``torch_reward_functions()``, else the one registered for its id, else None (the model learns it).
+
+    Both are written for the environment's own observations: when a wrapper changes the
+    observation space they do not apply, and None is returned with a warning.
+    """
+    try:
+        unwrapped = vec_env.get_attr("unwrapped", [0])[0]
+        own_space = unwrapped.observation_space
+    except (AttributeError, IndexError):
+        own_space = vec_env.observation_space
+    try:
+        spec = vec_env.get_attr("spec", [0])[0]
+    except (AttributeError, IndexError):
+        spec = None
+    env_id = spec.id if spec is not None else None
+    if own_space.shape != vec_env.observation_space.shape:
+        warnings.warn(
+            f"A wrapper changed {env_id or 'the environment'}'s observations from shape {own_space.shape} to "
+            f"{vec_env.observation_space.shape}, so its registered reward function does not apply.",
+            stacklevel=3,
+        )
+        return None
+    try:
+        provided = vec_env.env_method("torch_reward_functions", indices=[0])[0]
+    except AttributeError:
+        provided = None
+    if provided is not None:
+        return RewardSpec(*provided)
+    return get_reward_spec(env_id)

@@ -17,31 +17,13 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-ZOO_ONLY_KEYS = ("n_timesteps", "n_envs", "normalize", "env_wrapper", "callback", "env_kwargs", "frame_stack", "policy")
 BASELINES = ("sac", "td3", "ppo")
 
 
-# ----------------------------------------------------------------------------- configuration
-def load_config(path: str | pathlib.Path, env_id: str) -> dict[str, Any]:
-    """The hyperparameters of ``env_id`` (or the ``default`` entry) in an rl-zoo-style YAML file.
-
-    :raises FileNotFoundError: no such file. :raises ValueError: neither key is in the file.
-    """
-    import yaml
-
-    path = pathlib.Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"No config file {path}.")
-    entries = yaml.safe_load(path.read_text()) or {}
-    if env_id in entries:
-        return dict(entries[env_id])
-    if "default" in entries:
-        return dict(entries["default"])
-    raise ValueError(f"{path} has no entry for {env_id} and no 'default' entry; it has: {', '.join(map(str, entries))}.")
-
-
 def make_env(env_id: str, **kwargs: Any) -> gym.Env:
-    import regmpc  # noqa: F401  (registers the project's environments)
+    import regmpc_envs
+
+    regmpc_envs.register_envs()
 
     if env_id not in gym.registry:
         raise ValueError(f"Unknown environment id {env_id!r}; the project's own are: {', '.join(_project_ids())}.")
@@ -86,7 +68,8 @@ def load_agent(path: str | pathlib.Path, algo: str | None, env: gym.Env | None =
     if algo is not None and algo != found:
         raise ValueError(f"{path} was saved by {found}, not {algo}: pass --algo {found}.")
     if found in ("regmpc", "pets"):
-        from regmpc import PETS, RegularizedMPC
+        from regmpc.pets import PETS
+        from regmpc.regmpc import RegularizedMPC
 
         return (RegularizedMPC if found == "regmpc" else PETS).load(path, env=env)
     import stable_baselines3
@@ -96,13 +79,17 @@ def load_agent(path: str | pathlib.Path, algo: str | None, env: gym.Env | None =
 
 # ----------------------------------------------------------------------------- commands
 def command_train(args: argparse.Namespace) -> None:
-    from regmpc import RegularizedMPC
-    from regmpc.reporting import EpisodeTable
+    from regmpc.app.zoo import ZOO_ONLY_KEYS, load_config
+    from regmpc.common.reporting import EpisodeTable
+    from regmpc.regmpc import RegularizedMPC
 
     settings = load_config(args.conf, args.env) if args.conf else {}
     timesteps = args.timesteps or int(float(settings.get("n_timesteps", 10_000)))
     settings = {key: value for key, value in settings.items() if key not in ZOO_ONLY_KEYS}
-    if args.planner:
+    if args.planner and args.planner != settings.get("planner", "cem"):
+        if settings.pop("planner_kwargs", None):
+            configured = settings.get("planner", "cem")
+            print(f"--planner {args.planner}: the config's planner_kwargs are {configured}'s; using {args.planner}'s defaults")
         settings["planner"] = args.planner
     env = make_env(args.env)
     try:
@@ -115,24 +102,9 @@ def command_train(args: argparse.Namespace) -> None:
     print(f"saved {pathlib.Path(args.save).with_suffix('.zip')}")
 
 
-def evaluate(agent, env: gym.Env, episodes: int, seed: int, progress: bool = True) -> list[float]:
-    """Returns of ``episodes`` deterministic episodes, the agent's ``state`` threaded through."""
-    from tqdm.auto import tqdm
-
-    returns = []
-    for episode in tqdm(range(episodes), desc="evaluating", disable=not progress, unit="episode"):
-        obs, _ = env.reset(seed=seed + episode)
-        state, start, done, total = None, True, False, 0.0
-        while not done:
-            action, state = agent.predict(obs, state=state, episode_start=np.array([start]), deterministic=True)
-            obs, reward, terminated, truncated, _ = env.step(action)
-            total, start, done = total + float(reward), False, terminated or truncated
-        returns.append(total)
-    return returns
-
-
 def command_evaluate(args: argparse.Namespace) -> None:
-    from regmpc.archive import atomic_destination
+    from regmpc.common.archive import atomic_destination
+    from regmpc.common.evaluation import evaluate
 
     agent = load_agent(args.path, args.algo)
     env = make_env(args.env, render_mode="rgb_array" if args.video else None)
@@ -157,13 +129,13 @@ def command_evaluate(args: argparse.Namespace) -> None:
 
 
 def command_zoo(args: argparse.Namespace) -> None:
-    from regmpc.zoo import run_zoo
+    from regmpc.app.zoo import run_zoo
 
     run_zoo(args.zoo_command, args.zoo_arguments)
 
 
 def command_plot(args: argparse.Namespace) -> None:
-    from regmpc import plots
+    from regmpc.app import plots
 
     if args.figure == "curves":
         written = plots.zoo_learning_curves(args.log_folder, args.env, args.algos, args.output)
@@ -175,7 +147,7 @@ def command_plot(args: argparse.Namespace) -> None:
 
 
 def command_reactor(args: argparse.Namespace) -> None:
-    from regmpc.reactor_experiment import ReactorExperimentConfig, run_reactor_experiment
+    from regmpc.experiments.reactor import ReactorExperimentConfig, run_reactor_experiment
 
     config = ReactorExperimentConfig(
         n_plants=args.plants,
@@ -190,21 +162,21 @@ def command_reactor(args: argparse.Namespace) -> None:
 
 
 def command_demo(args: argparse.Namespace) -> None:
-    from regmpc.demo import run_demo
+    from regmpc.app.demo import run_demo
 
     run_demo(pathlib.Path(args.output), progress=not args.no_progress, timesteps=args.timesteps)
 
 
 # ----------------------------------------------------------------------------- parser
 def build_parser() -> argparse.ArgumentParser:
-    from regmpc.planning import PLANNERS
+    from regmpc.planning import planner_names
 
     parser = argparse.ArgumentParser(prog="regmpc", description="Model-based RL with DAE-regularised trajectory optimisation.")
     commands = parser.add_subparsers(dest="command", required=True)
 
     train = commands.add_parser("train", help="train RegularizedMPC with a progress bar and a per-episode table")
     train.add_argument("--env", required=True, help="environment id, e.g. Pendulum-v1 or regmpc/CartpoleSwingup-v0")
-    train.add_argument("--planner", choices=PLANNERS, help="overrides the config's planner")
+    train.add_argument("--planner", choices=planner_names(), help="overrides the config's planner")
     train.add_argument("--timesteps", type=int, help="environment steps (default: the config's n_timesteps, else 10000)")
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--save", default="regmpc_agent.zip", help="where to save the trained agent")

@@ -19,7 +19,8 @@ from regmpc_envs.reactor_pi import MultiloopPI
 from regmpc_envs.reactor_plant import BASE_INPUTS, BASE_OUTPUTS, SHUTDOWN_PRESSURE
 from regmpc_envs.two_phase_reactor import REWARD_SCALES, SCENARIOS, TARGET_INDICES, TwoPhaseReactorEnv
 
-from regmpc.archive import atomic_destination
+from regmpc.common.archive import atomic_destination
+from regmpc.common.figures import new_figure, save_figure
 from regmpc.models import DenoisingAutoencoder
 from regmpc.models.recurrent import RecurrentDynamics
 from regmpc.planning.open_loop import optimize_open_loop
@@ -137,7 +138,7 @@ def run_reactor_experiment(config: ReactorExperimentConfig, output: pathlib.Path
     actions = torch.tensor(data["actions"], dtype=torch.float32)
 
     print("2/4 models: LSTM dynamics and window DAE")
-    model = RecurrentDynamics(10, 3, config.lstm_hidden, scaling="derivative")
+    model = RecurrentDynamics(10, 3, (config.lstm_hidden,), scaling="derivative")
     model_metrics = model.fit(observations, actions, epochs=config.lstm_epochs, progress=progress)
     with torch.no_grad():
         pairs = torch.cat([model.scale_obs(observations[:, :-1]), model.scale_act(actions)], -1)
@@ -214,9 +215,8 @@ def format_table(table: dict[str, dict[str, float]]) -> str:
 
 def plot_figure1(runs: dict, imagination: dict, path: pathlib.Path) -> pathlib.Path:
     """Three columns (PI, no regularisation, DAE): F4, P and A (imagined vs real, targets dashed) and valves."""
-    from regmpc.plots import _figure, _save
 
-    figure, axes = _figure(4, 3, (13.0, 10.0))
+    figure, axes = new_figure(4, 3, (13.0, 10.0))
     targets = SCENARIOS["production_change"].targets
     assert targets is not None
     labels = [("F4 (kmol/h)", 3, targets[0]), ("P (kPa)", 4, targets[1]), ("A in purge (mol %)", 6, targets[2])]
@@ -244,4 +244,4 @@ def plot_figure1(runs: dict, imagination: dict, path: pathlib.Path) -> pathlib.P
             axes[0, column].set_title(name)
     axes[0, 0].legend(fontsize=8)
     axes[3, 0].legend(fontsize=8)
-    return _save(figure, path)
+    return save_figure(figure, path)

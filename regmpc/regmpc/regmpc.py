@@ -20,15 +20,16 @@ from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 
-from regmpc.archive import ARCHIVE_MARKER, check_agent_archive, save_atomically
-from regmpc.buffers import EpisodeReplayBuffer
-from regmpc.policies import MPCPolicy
-from regmpc.reporting import episode_row
-from regmpc.rewards import get_reward_spec
+from regmpc.common.archive import ARCHIVE_MARKER, check_agent_archive, save_atomically
+from regmpc.common.buffers import EpisodeReplayBuffer
+from regmpc.common.reporting import episode_row
+from regmpc.common.rewards import known_reward
+from regmpc.regmpc.legacy import LEGACY_NAMES, has_legacy_settings, moved_objects, translate_settings
+from regmpc.regmpc.policies import MPCPolicy, MPCSettings
+from regmpc.version import __version__
 
 SelfRegularizedMPC = TypeVar("SelfRegularizedMPC", bound="RegularizedMPC")
 
-__version__ = "0.1.0"
 DEFAULT_EPISODE_LENGTH = 1000
 
 
@@ -43,89 +44,69 @@ class RegularizedMPC(OffPolicyAlgorithm):
     :param policy: "MlpPolicy" / "MPCPolicy" (or the class). An environment id in this position
         with no ``env`` is accepted too: ``RegularizedMPC("HalfCheetah-v5")``.
     :param env: the environment (an id, a gymnasium.Env or a VecEnv). Box observations and actions.
-    :param planner: "cem" (cross-entropy method), "adam" (gradient-based planning), "mppi",
-        "icem" (Pinneri et al. 2020) or "random" (random shooting, the MB-MPC baseline).
+    :param planner: the trajectory optimiser by name: "cem" (cross-entropy method), "adam"
+        (gradient-based planning), "mppi", "icem" (Pinneri et al. 2020) or "random" (random
+        shooting, the MB-MPC baseline); any planner registered in ``regmpc.planning``.
+    :param planner_kwargs: the planner's own settings (population, iterations, learning rate, ...),
+        keywords of its class; its defaults for the rest (``regmpc.planning.planner_settings(name)`` lists them).
     :param horizon: planning horizon H in steps (paper: 25 Cartpole/Reacher/Pusher, 30 Half-cheetah, 35 Ant).
-    :param population_size: candidates per iteration (iCEM: in its first iteration); default 500
-        (PETS: 400-500), 300 for iCEM.
-    :param n_elites: CEM / iCEM elites; default 50 (PETS: 40-50), 10 for iCEM.
-    :param planner_iterations: iterations per step ("Optim Iters"; default 5 CEM and MPPI, 10 Adam, 3 iCEM).
-    :param cem_momentum: weight of the old CEM distribution in each update (PETS's alpha, 0.1).
-    :param planner_lr: Adam learning rate on the scaled actions ("Adam LR").
-    :param n_restarts: Adam initialisations optimised together; the best plan is kept.
-    :param cem_init_iterations: CEM iterations before Adam (paper: 2 Reacher, 5 Pusher).
-    :param mppi_temperature: MPPI's lambda in ``softmax(return / lambda)``.
-    :param mppi_noise_std: MPPI's perturbation std on the scaled actions.
-    :param icem_beta: iCEM's colored-noise exponent (0 white; 2 smooth sequences).
-    :param icem_decay: iCEM's population decay factor per iteration (gamma).
-    :param icem_keep_elites: fraction of iCEM's elites carried to the next iteration and step (xi).
     :param regularizer: "dae" (the paper's method), "gaussian" (its baseline) or "none".
-    :param reg_weight: penalty weight alpha.
-    :param dae_window: consecutive (observation, action) pairs per regulariser window (w).
-    :param dae_noise_std: DAE corruption std in the standardised space ("DAE noise sigma").
-    :param dae_stop_gradient: stop the penalty's gradient through the DAE output (paper: no benefit).
-    :param dae_epochs: regulariser epochs per fit (default: ``model_epochs``).
+    :param reg_weight: penalty weight alpha (>= 0).
+    :param regularizer_kwargs: the regulariser's settings: ``window`` (pairs per window w),
+        ``noise_std`` (DAE noise sigma), ``stop_gradient``, ``hidden_sizes``, ``activation``.
+    :param regularizer_epochs: regulariser passes per fit (default: ``model_epochs``).
+    :param dynamics: "probabilistic" (the paper's MLP of the state change; an ensemble with
+        ``dynamics_kwargs=dict(ensemble_size=5)``) or "recurrent" (an LSTM over the observation
+        and action history, for partially observed tasks; needs a known reward).
+    :param dynamics_kwargs: the model's settings: ``hidden_sizes``, ``ensemble_size``,
+        ``activation``; for "recurrent" ``hidden_sizes`` (its layers), ``window`` and ``scaling``.
+    :param n_particles: particles per candidate for an ensemble (PETS: 20).
+    :param propagation: "expectation" (the members' mean; a single model's mean), "ts_inf" (each
+        particle keeps one member for the whole horizon) or "ts1" (members reshuffled every step).
     :param model_epochs: passes over all data after every episode ("Epochs": 100-1000 in the paper).
-    :param learning_rate: Adam learning rate of the dynamics model and the DAE.
+    :param learning_rate: Adam learning rate of the dynamics model and the regulariser.
     :param batch_size: minibatch size of that training.
     :param model_val_fraction: share of transitions held out to report the model's validation error.
     :param learning_starts: random steps before the first fit (default: one episode's step limit).
     :param buffer_size: replay capacity in steps.
     :param reward_fn: ``(obs, action, next_obs) -> reward`` in torch, actions in env units; default:
         the environment's own ``torch_reward_functions()`` if it has one, else the function
-        registered for its id (``regmpc.rewards``), else the model learns the reward (with a warning).
+        registered for its id (``regmpc.common.rewards``), else the model learns the reward (with a warning).
     :param termination_fn: ``(obs, action, next_obs) -> bool``; no reward after imagined termination.
     :param exploration_noise_std: Gaussian noise on the scaled first action when not deterministic.
-    :param dynamics: "probabilistic" (the paper's MLP of the state change) or "recurrent" (an LSTM
-        over the observation and action history with a linear readout, for partially observed tasks;
-        ``net_arch`` gives its layers, default [80]; needs a known reward).
-    :param recurrent_window: the LSTM's training window in steps; while planning it is warmed up on
-        the last ``recurrent_window - horizon`` steps (at least one) of the current episode.
-    :param recurrent_scaling: "derivative" (the paper's: every observed variable scaled so its
-        one-step changes have equal spread) or "standard".
-    :param ensemble_size: dynamics networks (1: the paper's single model; PETS: 5, bootstrapped).
-    :param n_particles: particles per candidate for an ensemble (PETS: 20).
-    :param propagation: "expectation" (the members' mean; a single model's mean), "ts_inf" (each
-        particle keeps one member for the whole horizon) or "ts1" (members reshuffled every step).
-    :param policy_kwargs: ``net_arch`` (dynamics hidden sizes, default [200, 200, 200]),
-        ``dae_net_arch``, ``activation_fn`` (default SiLU / swish).
+    :param policy_kwargs: SB3's route to the policy; regmpc's policy takes its settings from the
+        keywords above (0.1's ``net_arch``, ``dae_net_arch`` and ``activation_fn`` here are translated).
+
+    regmpc 0.1's flat planner, DAE and model keywords (``population_size``, ``icem_beta``,
+    ``dae_window``, ``recurrent_window``, ``ensemble_size``, ...) are still accepted, with a
+    ``DeprecationWarning``, and moved into the ``*_kwargs`` above.
     """
 
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": MPCPolicy, "MPCPolicy": MPCPolicy}
     policy: MPCPolicy
     replay_buffer: EpisodeReplayBuffer | None  # type: ignore[assignment]
-    # Class-level defaults for settings added after 0.1.0, so archives saved before them still load.
-    icem_beta: float = 2.0
-    icem_decay: float = 1.25
-    icem_keep_elites: float = 0.3
+    # Settings archives saved by 0.1 lack (their flat names are translated in _setup_model).
     dynamics: str = "probabilistic"
-    recurrent_window: int = 50
-    recurrent_scaling: str = "derivative"
+    planner_kwargs: dict[str, Any] | None = None
+    regularizer_kwargs: dict[str, Any] | None = None
+    dynamics_kwargs: dict[str, Any] | None = None
+    regularizer_epochs: int | None = None
 
     def __init__(
         self,
         policy: str | type[MPCPolicy] | GymEnv = "MlpPolicy",
         env: GymEnv | str | None = None,
         planner: str = "cem",
+        planner_kwargs: dict[str, Any] | None = None,
         horizon: int = 30,
-        population_size: int | None = None,
-        n_elites: int | None = None,
-        planner_iterations: int | None = None,
-        cem_momentum: float = 0.1,
-        planner_lr: float = 0.1,
-        n_restarts: int = 5,
-        cem_init_iterations: int = 0,
-        mppi_temperature: float = 1.0,
-        mppi_noise_std: float = 0.5,
-        icem_beta: float = 2.0,
-        icem_decay: float = 1.25,
-        icem_keep_elites: float = 0.3,
         regularizer: str = "dae",
         reg_weight: float = 0.1,
-        dae_window: int = 1,
-        dae_noise_std: float = 0.1,
-        dae_stop_gradient: bool = False,
-        dae_epochs: int | None = None,
+        regularizer_kwargs: dict[str, Any] | None = None,
+        regularizer_epochs: int | None = None,
+        dynamics: str = "probabilistic",
+        dynamics_kwargs: dict[str, Any] | None = None,
+        n_particles: int = 1,
+        propagation: str = "expectation",
         model_epochs: int = 100,
         learning_rate: float | Schedule = 1e-3,
         batch_size: int = 256,
@@ -135,12 +116,6 @@ class RegularizedMPC(OffPolicyAlgorithm):
         reward_fn: Any = None,
         termination_fn: Any = None,
         exploration_noise_std: float = 0.0,
-        dynamics: str = "probabilistic",
-        recurrent_window: int = 50,
-        recurrent_scaling: str = "derivative",
-        ensemble_size: int = 1,
-        n_particles: int = 1,
-        propagation: str = "expectation",
         replay_buffer_kwargs: dict[str, Any] | None = None,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -149,7 +124,28 @@ class RegularizedMPC(OffPolicyAlgorithm):
         seed: int | None = None,
         device: torch.device | str = "auto",
         _init_setup_model: bool = True,
+        **legacy_settings: Any,
     ) -> None:
+        unknown = sorted(set(legacy_settings) - set(LEGACY_NAMES))
+        if unknown:
+            raise TypeError(f"{type(self).__name__} got unexpected keyword argument(s) {', '.join(map(repr, unknown))}.")
+        if legacy_settings or has_legacy_settings({"policy_kwargs": policy_kwargs}):
+            translated = translate_settings(
+                dict(
+                    legacy_settings,
+                    planner=planner,
+                    planner_kwargs=planner_kwargs,
+                    regularizer=regularizer,
+                    regularizer_kwargs=regularizer_kwargs,
+                    dynamics=dynamics,
+                    dynamics_kwargs=dynamics_kwargs,
+                    policy_kwargs=policy_kwargs,
+                    regularizer_epochs=regularizer_epochs,
+                )
+            )
+            planner_kwargs, regularizer_kwargs = translated["planner_kwargs"], translated["regularizer_kwargs"]
+            dynamics_kwargs, policy_kwargs = translated["dynamics_kwargs"], translated["policy_kwargs"]
+            regularizer_epochs = translated["regularizer_epochs"]
         is_policy = policy in self.policy_aliases if isinstance(policy, str) else isinstance(policy, type)
         if env is None and not is_policy:
             policy, env = "MlpPolicy", policy  # RegularizedMPC("HalfCheetah-v5") or RegularizedMPC(env)
@@ -177,19 +173,17 @@ class RegularizedMPC(OffPolicyAlgorithm):
             seed=seed,
             sde_support=False,
         )
-        self.planner, self.horizon = planner, horizon
-        self.population_size, self.n_elites, self.planner_iterations = population_size, n_elites, planner_iterations
-        self.cem_momentum, self.planner_lr = cem_momentum, planner_lr
-        self.n_restarts, self.cem_init_iterations = n_restarts, cem_init_iterations
-        self.mppi_temperature, self.mppi_noise_std = mppi_temperature, mppi_noise_std
-        self.icem_beta, self.icem_decay, self.icem_keep_elites = icem_beta, icem_decay, icem_keep_elites
-        self.regularizer, self.reg_weight = regularizer, reg_weight
-        self.dae_window, self.dae_noise_std, self.dae_stop_gradient = dae_window, dae_noise_std, dae_stop_gradient
-        self.dae_epochs, self.model_epochs, self.model_val_fraction = dae_epochs, model_epochs, model_val_fraction
+        self.planner, self.planner_kwargs, self.horizon = planner, planner_kwargs, horizon
+        self.regularizer, self.reg_weight, self.regularizer_kwargs = regularizer, reg_weight, regularizer_kwargs
+        self.dynamics, self.dynamics_kwargs = dynamics, dynamics_kwargs
+        self.n_particles, self.propagation = n_particles, propagation
+        self.model_epochs, self.regularizer_epochs, self.model_val_fraction = (
+            model_epochs,
+            regularizer_epochs,
+            model_val_fraction,
+        )
         self.reward_fn, self.termination_fn = reward_fn, termination_fn
         self.exploration_noise_std = exploration_noise_std
-        self.ensemble_size, self.n_particles, self.propagation = ensemble_size, n_particles, propagation
-        self.dynamics, self.recurrent_window, self.recurrent_scaling = dynamics, recurrent_window, recurrent_scaling
         self.algorithm = type(self).__name__
         setattr(self, ARCHIVE_MARKER, __version__)
         self.n_model_fits = 0
@@ -239,74 +233,46 @@ class RegularizedMPC(OffPolicyAlgorithm):
             return None
 
     def _known_reward(self) -> tuple[Any, Any] | None:
-        """(reward_fn, termination_fn) the environment provides, else the registry's for its id.
-
-        Both are written for the environment's own observations: when a wrapper changes the
-        observation space they do not apply, and the model learns the reward (with a warning).
-        """
+        """(reward_fn, termination_fn) the environment provides, else the registry's for its id."""
         assert self.env is not None
-        try:
-            own_space = self.env.get_attr("unwrapped", [0])[0].observation_space
-        except (AttributeError, IndexError):
-            own_space = self.observation_space
-        if own_space.shape != self.observation_space.shape:
-            warnings.warn(
-                f"A wrapper changed {self.env_id or 'the environment'}'s observations from shape {own_space.shape} to "
-                f"{self.observation_space.shape}, so its registered reward function does not apply.",
-                stacklevel=3,
-            )
-            return None
-        try:
-            provided = self.env.env_method("torch_reward_functions", indices=[0])[0]
-        except AttributeError:
-            provided = None
-        if provided is not None:
-            return provided
-        spec = get_reward_spec(self.env_id)
+        spec = known_reward(self.env)
         return (spec.reward_fn, spec.termination_fn) if spec is not None else None
 
-    def _policy_settings(self) -> dict[str, Any]:
-        return dict(
-            reward_fn=self.reward_fn,
-            termination_fn=self.termination_fn,
-            regularizer=self.regularizer,
-            reg_weight=self.reg_weight,
-            dae_window=self.dae_window,
-            dae_noise_std=self.dae_noise_std,
-            dae_stop_gradient=self.dae_stop_gradient,
-            planner=self.planner,
-            horizon=self.horizon,
-            population_size=self.population_size,
-            n_elites=self.n_elites,
-            planner_iterations=self.planner_iterations,
-            cem_momentum=self.cem_momentum,
-            planner_lr=self.planner_lr,
-            n_restarts=self.n_restarts,
-            cem_init_iterations=self.cem_init_iterations,
-            mppi_temperature=self.mppi_temperature,
-            mppi_noise_std=self.mppi_noise_std,
-            icem_beta=self.icem_beta,
-            icem_decay=self.icem_decay,
-            icem_keep_elites=self.icem_keep_elites,
-            exploration_noise_std=self.exploration_noise_std,
-            dynamics=self.dynamics,
-            recurrent_window=self.recurrent_window,
-            recurrent_scaling=self.recurrent_scaling,
-            ensemble_size=self.ensemble_size,
-            n_particles=self.n_particles,
-            propagation=self.propagation,
-        )
+    def _settings(self) -> MPCSettings:
+        """The policy's settings, read from this agent's attributes (their one home)."""
+        return MPCSettings(**{name: getattr(self, name) for name in MPCSettings.names()})
 
     def _setup_model(self) -> None:
+        self._translate_loaded_settings()
         self._setup_lr_schedule()
         self.set_random_seed(self.seed)
+        if self.policy_kwargs:
+            raise ValueError(
+                f"policy_kwargs {self.policy_kwargs!r}: regmpc's policy takes no keywords there; the model's settings go in "
+                "dynamics_kwargs, the regulariser's in regularizer_kwargs, the planner's in planner_kwargs."
+            )
         self.policy = self.policy_class(  # type: ignore[assignment]
-            self.observation_space, self.action_space, self.lr_schedule, **self._policy_settings(), **self.policy_kwargs
+            self.observation_space, self.action_space, self.lr_schedule, settings=self._settings()
         ).to(self.device)
         self._convert_train_freq()
         self.replay_buffer = None  # allocated by learn(): a model loaded for evaluation needs none
         self._plan_state = None
         self._episode_log = []
+
+    def _translate_loaded_settings(self) -> None:
+        """An archive saved by 0.1 brings flat attributes (``icem_beta``, ``dae_window``, ...): move them."""
+        attributes = self.__dict__
+        if not has_legacy_settings(attributes):
+            return
+        names = (*LEGACY_NAMES, "planner", "regularizer", "dynamics", "policy_kwargs")
+        old = {name: attributes[name] for name in names if name in attributes}
+        old["dynamics"] = self.dynamics
+        # 0.1 had no *_kwargs: what the constructor put there (PETS's ensemble) must not win over the file.
+        old.update(planner_kwargs=None, regularizer_kwargs=None, dynamics_kwargs=None)
+        translated = translate_settings(old, warn=False)
+        for name in LEGACY_NAMES:
+            attributes.pop(name, None)
+        attributes.update(translated)
 
     def _make_replay_buffer(self) -> EpisodeReplayBuffer:
         assert self.env is not None
@@ -371,7 +337,7 @@ class RegularizedMPC(OffPolicyAlgorithm):
             epochs=self.model_epochs,
             batch_size=batch_size,
             learning_rate=float(self.lr_schedule(self._current_progress_remaining)),
-            regularizer_epochs=self.dae_epochs,
+            regularizer_epochs=self.regularizer_epochs,
             val_fraction=self.model_val_fraction,
             progress=self.verbose >= 2,
         )
@@ -429,7 +395,9 @@ class RegularizedMPC(OffPolicyAlgorithm):
 
     def _record_episode(self, log: dict[str, list[float]]) -> None:
         """Log a finished episode's statistics (see ``reporting.episode_row``); kept in ``episode_history``."""
-        row = episode_row(log, self.horizon, self.num_timesteps, len(self.episode_history) + 1, self.n_model_fits)
+        row = episode_row(
+            log, self.policy.settings.horizon, self.num_timesteps, len(self.episode_history) + 1, self.n_model_fits
+        )
         row.update({f"last_fit_{key}": value for key, value in self.last_fit_metrics.items()})
         self.episode_history.append(row)
         for key in ("ep_return", "plan_ms", "imagined_return", "real_return_over_horizon"):
@@ -469,4 +437,6 @@ class RegularizedMPC(OffPolicyAlgorithm):
         """
         if not isinstance(path, io.BufferedIOBase):
             check_agent_archive(path, cls.__name__)
+            # Our archives always hold this policy; 0.1's referred to it (and to rewards) by old module paths.
+            custom_objects = {**moved_objects(path), "policy_class": cls.policy_aliases["MPCPolicy"], **(custom_objects or {})}
         return super().load(path, env, device, custom_objects, print_system_info, force_reset, **kwargs)

@@ -1,0 +1,63 @@
+"""The one interface every dynamics model offers the policy: fit on a replay buffer, and a planning
+step (with its state across a rollout), so nothing above this floor checks which kind of model it has."""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import torch
+from torch import nn
+
+from regmpc.common.types import History, StepFn
+
+
+class TransitionSource(Protocol):
+    """What fitting reads from a replay buffer (``regmpc.common.buffers.EpisodeReplayBuffer``)."""
+
+    def transitions(self) -> dict[str, torch.Tensor]: ...
+
+    def transition_windows(self, window: int) -> dict[str, torch.Tensor]: ...
+
+
+class StatelessStep:
+    """A planning step whose every rollout uses the same memoryless step function."""
+
+    def __init__(self, step_fn: StepFn) -> None:
+        self.step_fn = step_fn
+
+    def begin(self, n_candidates: int) -> StepFn:
+        return self.step_fn
+
+
+class Dynamics(nn.Module):
+    """A learned model of ``obs, scaled action -> next obs`` (and the reward when ``learn_reward``).
+
+    Observations are in the environment's units and actions scaled to [-1, 1], as the replay buffer
+    stores them.
+    """
+
+    learn_reward: bool = False
+
+    def fit_buffer(
+        self,
+        buffer: TransitionSource,
+        epochs: int,
+        batch_size: int,
+        learning_rate: float,
+        val_fraction: float,
+        progress: bool = False,
+    ) -> dict[str, float]:
+        """Fit on everything in ``buffer``; return metrics including ``val_mse`` and ``seconds``."""
+        raise NotImplementedError
+
+    def history_length(self, horizon: int) -> int:
+        """Past steps a planning rollout of ``horizon`` steps is warmed up on (0: memoryless)."""
+        return 0
+
+    def planning_step(self, history: History | None, n_particles: int, propagation: str):
+        """The planning step from B start states (``history``: their recent past when
+        :meth:`history_length` is positive, else None), ``n_particles`` rows per candidate.
+
+        :return: an object with ``begin(n_candidates) -> StepFn`` (see :class:`StatelessStep`).
+        """
+        raise NotImplementedError

@@ -1,0 +1,241 @@
+"""The MPC policy: builds the dynamics model, the regulariser and the planner from its settings, and
+plans at every call. ``predict``'s state is packed by :mod:`regmpc.regmpc.plan_state`."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+import numpy as np
+import torch
+from gymnasium import spaces
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
+
+from regmpc.common.buffers import EpisodeReplayBuffer
+from regmpc.common.types import History, RewardFn, TerminationFn
+from regmpc.models import Dynamics, WindowRegularizer, make_dynamics, make_regularizer
+from regmpc.planning import Objective, Planner, TrajectoryObjective, make_planner
+from regmpc.planning.objective import ParticleObjective
+from regmpc.regmpc.plan_state import PlanState, PlanStateLayout
+
+
+@dataclass(frozen=True)
+class MPCSettings:
+    """Everything the policy plans with; documented, with defaults, on :class:`regmpc.RegularizedMPC`."""
+
+    planner: str
+    planner_kwargs: dict[str, Any] | None
+    horizon: int
+    regularizer: str
+    reg_weight: float
+    regularizer_kwargs: dict[str, Any] | None
+    dynamics: str
+    dynamics_kwargs: dict[str, Any] | None
+    n_particles: int
+    propagation: str
+    exploration_noise_std: float
+    reward_fn: RewardFn | None = field(default=None, compare=False)
+    termination_fn: TerminationFn | None = field(default=None, compare=False)
+
+    def __post_init__(self) -> None:
+        if self.horizon < 1:
+            raise ValueError(f"horizon must be at least 1, got {self.horizon}.")
+        if not np.isfinite(self.reg_weight) or self.reg_weight < 0:
+            raise ValueError(f"reg_weight must be a finite number >= 0, got {self.reg_weight}.")
+        if not np.isfinite(self.exploration_noise_std) or self.exploration_noise_std < 0:
+            raise ValueError(f"exploration_noise_std must be a finite number >= 0, got {self.exploration_noise_std}.")
+
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        return tuple(item.name for item in fields(cls))
+
+
+_OWN: Any = object()  # "the policy's own" for plan()'s overrides, where None means "none"
+
+
+class MPCPolicy(BasePolicy):
+    """Model-predictive control with a learned model and a regularised planning objective.
+
+    At every call it optimises an action sequence of ``horizon`` steps from each observation and
+    returns the first action; the plan, the planner's kept sequences and the model's history
+    travel to the next call in ``predict``'s state (see :mod:`regmpc.regmpc.plan_state`).
+
+    :param settings: what to build and how to plan (:class:`MPCSettings`).
+    """
+
+    action_low: torch.Tensor
+    action_high: torch.Tensor
+    dynamics: Dynamics
+    regularizer: WindowRegularizer | None
+
+    def __init__(
+        self, observation_space: spaces.Space, action_space: spaces.Space, lr_schedule: Schedule, settings: MPCSettings
+    ):
+        super().__init__(observation_space, action_space, squash_output=True)
+        assert isinstance(observation_space, spaces.Box) and isinstance(action_space, spaces.Box)
+        self.settings = settings
+        self.register_buffer("action_low", torch.as_tensor(action_space.low, dtype=torch.float32), persistent=False)
+        self.register_buffer("action_high", torch.as_tensor(action_space.high, dtype=torch.float32), persistent=False)
+        self.obs_dim, self.act_dim = int(np.prod(observation_space.shape)), int(np.prod(action_space.shape))
+        learn_reward = settings.reward_fn is None
+        self.dynamics = make_dynamics(settings.dynamics, self.obs_dim, self.act_dim, learn_reward, settings.dynamics_kwargs)
+        self.regularizer = make_regularizer(settings.regularizer, self.obs_dim, self.act_dim, settings.regularizer_kwargs)
+        self.planner = make_planner(settings.planner, settings.planner_kwargs)
+        # Fails here, not at the first plan, when the particles do not fit the model.
+        self.dynamics.planning_step(self._empty_history(1), settings.n_particles, settings.propagation)
+        self.state_layout = PlanStateLayout(
+            settings.horizon, self.obs_dim, self.act_dim, self.planner.n_kept, self.dynamics.history_length(settings.horizon)
+        )
+        self.last_plan_info: dict[str, Any] = {}
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        return {**super()._get_constructor_parameters(), "settings": self.settings}
+
+    # ----------------------------------------------------------------------------- planning
+    def env_action(self, scaled_action: torch.Tensor) -> torch.Tensor:
+        """Scaled actions in [-1, 1] -> the environment's units."""
+        return self.action_low + (scaled_action + 1.0) * 0.5 * (self.action_high - self.action_low)
+
+    def _empty_history(self, n_obs: int) -> History | None:
+        if not self.dynamics.history_length(self.settings.horizon):
+            return None
+        empty = torch.zeros(n_obs, 0, self.obs_dim, device=self.action_low.device)
+        return empty, torch.zeros(n_obs, 0, self.act_dim, device=empty.device), empty[..., 0].bool()
+
+    def objective(
+        self,
+        start_obs: torch.Tensor,
+        history: History | None = None,
+        reg_weight: float | None = None,
+        regularizer: WindowRegularizer | None = _OWN,
+    ) -> Objective:
+        """The regularised objective over scaled action sequences from ``start_obs`` (B, O).
+
+        :param history: the recent past a model with memory is warmed up on (None: a fresh start).
+        :param reg_weight: the penalty weight (default: the policy's ``reg_weight``).
+        :param regularizer: another regulariser, or None for no penalty (default: the policy's).
+        """
+        settings = self.settings
+        if history is None:
+            history = self._empty_history(start_obs.shape[0])
+        step = self.dynamics.planning_step(history, settings.n_particles, settings.propagation)
+        objective = TrajectoryObjective(
+            start_obs,
+            step,
+            settings.reward_fn,
+            settings.termination_fn,
+            self.regularizer if regularizer is _OWN else regularizer,
+            settings.reg_weight if reg_weight is None else reg_weight,
+            self.env_action,
+        )
+        return ParticleObjective(objective, settings.n_particles) if settings.n_particles > 1 else objective
+
+    def plan(
+        self,
+        obs: torch.Tensor,
+        initial_plan: torch.Tensor,
+        previous_elites: torch.Tensor | None = None,
+        history: History | None = None,
+        reg_weight: float | None = None,
+        regularizer: WindowRegularizer | None = _OWN,
+        planner: Planner | None = None,
+    ) -> tuple[torch.Tensor, dict[str, Any]]:
+        """Optimise plans for a batch of observations.
+
+        :param obs: (B, O) float32 observations.
+        :param initial_plan: (B, H, A) scaled warm-start plans.
+        :param previous_elites: (B, K, H, A) the last step's elites, shifted (planners with ``n_kept``).
+        :param history: the recent past a model with memory is warmed up on (else ignored).
+        :param reg_weight, regularizer: as in :meth:`objective`; ``planner``: another planner
+            (default: the policy's). None of them changes the policy.
+        :return: plans (B, H, A) and info: ``imagined_rewards`` (B, H) and ``imagined_return`` (B,)
+            of the plan without penalty, ``penalty`` (B,) or None, ``trajectory`` (B, H + 1, O),
+            ``failed`` (B,), ``plan_seconds`` and, for iCEM, ``elites``.
+        """
+        started = time.perf_counter()
+        objective = self.objective(obs, history, reg_weight, regularizer)
+        low, high = -torch.ones(self.act_dim, device=obs.device), torch.ones(self.act_dim, device=obs.device)
+        plan, info = (planner or self.planner).plan(objective, initial_plan, low, high, previous_elites)
+        with torch.no_grad():
+            _, evaluation = objective(plan.unsqueeze(1))
+        info.update(
+            imagined_rewards=evaluation["rewards"][:, 0],
+            imagined_return=evaluation["rewards"].sum(-1)[:, 0],
+            penalty=None if evaluation["penalty"] is None else evaluation["penalty"][:, 0],
+            plan_seconds=time.perf_counter() - started,
+            trajectory=evaluation["observations"][:, 0],
+        )
+        return plan, info
+
+    def predict(  # type: ignore[override]
+        self,
+        observation: np.ndarray,
+        state: PlanState | None = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = False,
+    ) -> tuple[np.ndarray, PlanState]:
+        """Plan for one observation or a batch (n_envs, O) and return the first actions.
+
+        :return: actions in the environment's units, and the next state (see :mod:`regmpc.regmpc.plan_state`).
+        """
+        self.set_training_mode(False)
+        obs_tensor, vectorized = self.obs_to_tensor(observation)
+        assert isinstance(obs_tensor, torch.Tensor), "MPCPolicy supports Box observations only"
+        obs_tensor = obs_tensor.float().reshape(-1, self.obs_dim)
+        inputs = self.state_layout.unpack(state, episode_start, obs_tensor.shape[0], self.device)
+        with torch.no_grad():
+            plan, info = self.plan(obs_tensor, inputs.initial_plans, inputs.previous_elites, inputs.history)
+        self.last_plan_info = info
+        scaled_actions = plan[:, 0].cpu().numpy()
+        noise_std = self.settings.exploration_noise_std
+        if not deterministic and noise_std > 0:
+            scaled_actions = np.clip(scaled_actions + noise_std * np.random.randn(*scaled_actions.shape), -1.0, 1.0)
+            scaled_actions = scaled_actions.astype(np.float32)
+        actions = self.unscale_action(scaled_actions).reshape((-1, *self.action_space.shape))  # type: ignore[misc]
+        executed = torch.as_tensor(scaled_actions, device=self.device)
+        next_state = self.state_layout.pack(plan, info.get("elites"), inputs.history, obs_tensor, executed)
+        if not vectorized:
+            actions = actions.squeeze(axis=0)
+        return actions, next_state
+
+    def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> torch.Tensor:
+        assert isinstance(observation, torch.Tensor), "MPCPolicy supports Box observations only"
+        initial = torch.zeros((observation.shape[0], self.settings.horizon, self.act_dim), device=self.device)
+        plan, _ = self.plan(observation.float().reshape(-1, self.obs_dim), initial)
+        return plan[:, 0]
+
+    # ----------------------------------------------------------------------------- learning
+    def fit(
+        self,
+        replay_buffer: EpisodeReplayBuffer,
+        epochs: int,
+        batch_size: int,
+        learning_rate: float,
+        regularizer_epochs: int | None = None,
+        val_fraction: float = 0.1,
+        progress: bool = False,
+    ) -> dict[str, float]:
+        """Fit the dynamics model and the regulariser on everything in ``replay_buffer``.
+
+        :return: ``model_nll`` (a recurrent model: ``model_train_mse``), ``model_val_mse``,
+            ``model_seconds`` and, with a regulariser, ``regularizer_loss`` and ``regularizer_seconds``.
+        """
+        model_metrics = self.dynamics.fit_buffer(replay_buffer, epochs, batch_size, learning_rate, val_fraction, progress)
+        metrics = {f"model_{key}": value for key, value in model_metrics.items()}
+        if self.regularizer is not None:
+            pair_windows = replay_buffer.windows(self.regularizer.window)
+            if len(pair_windows) > 0:
+                reg_metrics = self.regularizer.fit(
+                    pair_windows.to(self.device),
+                    epochs=epochs if regularizer_epochs is None else regularizer_epochs,
+                    batch_size=batch_size,
+                    learning_rate=learning_rate,
+                    progress=progress,
+                )
+                metrics.update({f"regularizer_{key}": value for key, value in reg_metrics.items()})
+        return metrics
+
+
+MlpPolicy = MPCPolicy

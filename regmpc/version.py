@@ -1,0 +1,3 @@
+"""The package version (also written into every saved agent)."""
+
+__version__ = "0.2.0"
