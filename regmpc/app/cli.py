@@ -169,7 +169,11 @@ def command_demo(args: argparse.Namespace) -> None:
 
 # ----------------------------------------------------------------------------- parser
 def build_parser() -> argparse.ArgumentParser:
+    from regmpc.app.demo import TIMESTEPS as DEMO_TIMESTEPS
+    from regmpc.experiments.reactor import OBJECTIVES, ReactorExperimentConfig
     from regmpc.planning import planner_names
+
+    paper = ReactorExperimentConfig()
 
     parser = argparse.ArgumentParser(prog="regmpc", description="Model-based RL with DAE-regularised trajectory optimisation.")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -222,20 +226,20 @@ def build_parser() -> argparse.ArgumentParser:
         "reactor", help="the paper's reactor experiment (Figure 1): open-loop plans with and without the DAE"
     )
     reactor.add_argument(
-        "--plants", type=int, default=1667, help="PI data: plants x 300 steps (default: the paper's 0.5 M steps)"
+        "--plants", type=int, default=paper.n_plants, help="PI data: plants x 300 steps (default: the paper's 0.5 M steps)"
     )
-    reactor.add_argument("--iterations", type=int, default=10_000, help="Adam iterations of the open-loop plans")
-    reactor.add_argument("--reg-weight", type=float, default=1.0, help="weight of the DAE penalty")
+    reactor.add_argument("--iterations", type=int, default=paper.iterations, help="Adam iterations of the open-loop plans")
+    reactor.add_argument("--reg-weight", type=float, default=paper.reg_weight, help="weight of the DAE penalty")
     reactor.add_argument(
         "--objective",
-        choices=("euclidean", "squared"),
-        default="euclidean",
+        choices=OBJECTIVES,
+        default=paper.objective,
         help="distance to the targets: the paper's Euclidean distance in the model's scaled units, or the squared "
         "distance with the reward scales 30 kmol/h, 150 kPa, 16 mol %%",
     )
-    reactor.add_argument("--lstm-epochs", type=int, default=30)
-    reactor.add_argument("--dae-epochs", type=int, default=30)
-    reactor.add_argument("--seed", type=int, default=0)
+    reactor.add_argument("--lstm-epochs", type=int, default=paper.lstm_epochs)
+    reactor.add_argument("--dae-epochs", type=int, default=paper.dae_epochs)
+    reactor.add_argument("--seed", type=int, default=paper.seed)
     reactor.add_argument("--output", default="reactor_output")
     reactor.add_argument("--no-progress", action="store_true")
     reactor.set_defaults(run=command_reactor)
@@ -243,7 +247,7 @@ def build_parser() -> argparse.ArgumentParser:
     demo = commands.add_parser("demo", help="the main job on its embedded default (under 10 minutes on 2 cores)")
     demo.add_argument("--output", default="demo_output", help="folder for the agent, figures and summary")
     demo.add_argument("--no-progress", action="store_true")
-    demo.add_argument("--timesteps", type=int, default=1600, help="training steps (shorter only for a smoke test)")
+    demo.add_argument("--timesteps", type=int, default=DEMO_TIMESTEPS, help="training steps (shorter only for a smoke test)")
     demo.set_defaults(run=command_demo)
     return parser
 

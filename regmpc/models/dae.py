@@ -8,7 +8,7 @@ from collections.abc import Sequence
 import torch
 from torch import nn
 
-from regmpc.models.mlp import BatchedMLP
+from regmpc.models.mlp import PAPER_HIDDEN_SIZES, SWISH, BatchedMLP
 from regmpc.models.regularizer import WindowRegularizer
 from regmpc.models.training import member_indices, run_epochs
 
@@ -31,10 +31,10 @@ class DenoisingAutoencoder(WindowRegularizer):
         obs_dim: int,
         act_dim: int,
         window: int = 1,
-        hidden_sizes: Sequence[int] = (200, 200, 200),
+        hidden_sizes: Sequence[int] = PAPER_HIDDEN_SIZES,
         noise_std: float = 0.1,
         stop_gradient: bool = False,
-        activation: type[nn.Module] = nn.SiLU,
+        activation: type[nn.Module] = SWISH,
     ) -> None:
         super().__init__(obs_dim, act_dim, window)
         if noise_std <= 0:

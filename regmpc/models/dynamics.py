@@ -14,7 +14,7 @@ import torch.nn.functional as F
 from torch import nn
 
 from regmpc.models.base import Dynamics, History, StatelessStep, StepFn, TransitionSource
-from regmpc.models.mlp import BatchedMLP
+from regmpc.models.mlp import PAPER_HIDDEN_SIZES, SWISH, BatchedMLP
 from regmpc.models.normalizer import Normalizer
 from regmpc.models.propagation import check_propagation, particle_step
 from regmpc.models.training import member_indices, run_epochs, split_validation
@@ -39,10 +39,10 @@ class ProbabilisticDynamics(Dynamics):
         self,
         obs_dim: int,
         act_dim: int,
-        hidden_sizes: Sequence[int] = (200, 200, 200),
+        hidden_sizes: Sequence[int] = PAPER_HIDDEN_SIZES,
         ensemble_size: int = 1,
         learn_reward: bool = False,
-        activation: type[nn.Module] = nn.SiLU,
+        activation: type[nn.Module] = SWISH,
     ) -> None:
         super().__init__()
         if ensemble_size < 1:

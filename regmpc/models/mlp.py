@@ -13,6 +13,11 @@ from collections.abc import Sequence
 import torch
 from torch import nn
 
+PAPER_HIDDEN_SIZES = (200, 200, 200)
+"""The paper's networks: three hidden layers of 200 (the dynamics model and the DAE alike)."""
+SWISH = nn.SiLU
+"""The paper's activation (swish, x * sigmoid(x))."""
+
 
 class BatchedMLP(nn.Module):
     """``n_members`` MLPs with identical shapes, evaluated with one ``baddbmm`` per layer.
@@ -21,16 +26,16 @@ class BatchedMLP(nn.Module):
     :param out_dim: output features.
     :param hidden_sizes: widths of the hidden layers, e.g. (200, 200, 200).
     :param n_members: number of independent networks.
-    :param activation: module applied after every hidden layer (default: swish / SiLU).
+    :param activation: module applied after every hidden layer.
     """
 
     def __init__(
         self,
         in_dim: int,
         out_dim: int,
-        hidden_sizes: Sequence[int] = (200, 200, 200),
-        n_members: int = 1,
-        activation: type[nn.Module] = nn.SiLU,
+        hidden_sizes: Sequence[int],
+        n_members: int,
+        activation: type[nn.Module],
     ) -> None:
         super().__init__()
         sizes = [in_dim, *hidden_sizes, out_dim]

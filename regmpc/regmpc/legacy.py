@@ -65,7 +65,7 @@ def translate_settings(settings: dict[str, Any], warn: bool = True) -> dict[str,
             f"regmpc 0.1 settings {', '.join(given)} are deprecated: pass planner_kwargs, regularizer_kwargs and "
             "dynamics_kwargs (see README, 'Hyperparameters'). They were translated this time.",
             DeprecationWarning,
-            stacklevel=3,
+            stacklevel=4,
         )
     settings = dict(settings)
     planner = settings.get("planner", "cem")

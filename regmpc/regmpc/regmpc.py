@@ -85,12 +85,6 @@ class RegularizedMPC(OffPolicyAlgorithm):
     policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpPolicy": MPCPolicy, "MPCPolicy": MPCPolicy}
     policy: MPCPolicy
     replay_buffer: EpisodeReplayBuffer | None  # type: ignore[assignment]
-    # Settings archives saved by 0.1 lack (their flat names are translated in _setup_model).
-    dynamics: str = "probabilistic"
-    planner_kwargs: dict[str, Any] | None = None
-    regularizer_kwargs: dict[str, Any] | None = None
-    dynamics_kwargs: dict[str, Any] | None = None
-    regularizer_epochs: int | None = None
 
     def __init__(
         self,
@@ -129,23 +123,6 @@ class RegularizedMPC(OffPolicyAlgorithm):
         unknown = sorted(set(legacy_settings) - set(LEGACY_NAMES))
         if unknown:
             raise TypeError(f"{type(self).__name__} got unexpected keyword argument(s) {', '.join(map(repr, unknown))}.")
-        if legacy_settings or has_legacy_settings({"policy_kwargs": policy_kwargs}):
-            translated = translate_settings(
-                dict(
-                    legacy_settings,
-                    planner=planner,
-                    planner_kwargs=planner_kwargs,
-                    regularizer=regularizer,
-                    regularizer_kwargs=regularizer_kwargs,
-                    dynamics=dynamics,
-                    dynamics_kwargs=dynamics_kwargs,
-                    policy_kwargs=policy_kwargs,
-                    regularizer_epochs=regularizer_epochs,
-                )
-            )
-            planner_kwargs, regularizer_kwargs = translated["planner_kwargs"], translated["regularizer_kwargs"]
-            dynamics_kwargs, policy_kwargs = translated["dynamics_kwargs"], translated["policy_kwargs"]
-            regularizer_epochs = translated["regularizer_epochs"]
         is_policy = policy in self.policy_aliases if isinstance(policy, str) else isinstance(policy, type)
         if env is None and not is_policy:
             policy, env = "MlpPolicy", policy  # RegularizedMPC("HalfCheetah-v5") or RegularizedMPC(env)
@@ -184,6 +161,8 @@ class RegularizedMPC(OffPolicyAlgorithm):
         )
         self.reward_fn, self.termination_fn = reward_fn, termination_fn
         self.exploration_noise_std = exploration_noise_std
+        self.__dict__.update(legacy_settings)
+        self._translate_settings(warn=True)
         self.algorithm = type(self).__name__
         setattr(self, ARCHIVE_MARKER, __version__)
         self.n_model_fits = 0
@@ -243,7 +222,7 @@ class RegularizedMPC(OffPolicyAlgorithm):
         return MPCSettings(**{name: getattr(self, name) for name in MPCSettings.names()})
 
     def _setup_model(self) -> None:
-        self._translate_loaded_settings()
+        self._translate_settings()  # an archive saved by 0.1
         self._setup_lr_schedule()
         self.set_random_seed(self.seed)
         if self.policy_kwargs:
@@ -259,17 +238,20 @@ class RegularizedMPC(OffPolicyAlgorithm):
         self._plan_state = None
         self._episode_log = []
 
-    def _translate_loaded_settings(self) -> None:
-        """An archive saved by 0.1 brings flat attributes (``icem_beta``, ``dae_window``, ...): move them."""
+    def _translate_settings(self, warn: bool = False) -> None:
+        """Move 0.1's flat settings (``icem_beta``, ``dae_window``, ...; from the constructor or an
+        archive saved by 0.1) into the parts' ``*_kwargs``."""
         attributes = self.__dict__
         if not has_legacy_settings(attributes):
             return
-        names = (*LEGACY_NAMES, "planner", "regularizer", "dynamics", "policy_kwargs")
+        names = (*LEGACY_NAMES, "planner", "regularizer", "dynamics", "policy_kwargs", "regularizer_epochs")
         old = {name: attributes[name] for name in names if name in attributes}
-        old["dynamics"] = self.dynamics
-        # 0.1 had no *_kwargs: what the constructor put there (PETS's ensemble) must not win over the file.
-        old.update(planner_kwargs=None, regularizer_kwargs=None, dynamics_kwargs=None)
-        translated = translate_settings(old, warn=False)
+        nested = ("planner_kwargs", "regularizer_kwargs", "dynamics_kwargs")
+        if warn:  # from the constructor: the *_kwargs given beside the old names win
+            old.update({name: attributes[name] for name in nested})
+        # From a 0.1 archive, which has no *_kwargs, what the constructor put there (PETS's ensemble)
+        # must not win over the file's settings.
+        translated = translate_settings(old, warn=warn)
         for name in LEGACY_NAMES:
             attributes.pop(name, None)
         attributes.update(translated)
