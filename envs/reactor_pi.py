@@ -99,10 +99,13 @@ class MultiloopPI:
         episode_start: np.ndarray | None = None,
         deterministic: bool = True,
     ) -> tuple[np.ndarray, tuple[np.ndarray, ...]]:
-        """SB3-style: valve commands for one observation (10,) or a batch (n, 10), and the next state."""
+        """SB3-style: valve commands for one observation (10,) or a batch (n, 10), and the next state.
+        Observations that carry the targets (13 values, ``observe_targets``) use those as setpoints."""
         obs = np.asarray(observation, dtype=np.float64)
         single = obs.ndim == 1
-        obs = obs.reshape(-1, 10)
+        obs = np.atleast_2d(obs)
+        observed_targets = obs[:, 10:13] if obs.shape[1] == 13 else None
+        obs = obs[:, :10]
         fresh = self.initial_memory(obs)
         if state is None:
             memory = fresh
@@ -113,6 +116,6 @@ class MultiloopPI:
             if episode_start is not None:
                 restart = np.asarray(episode_start, dtype=bool).reshape(-1)
                 memory[restart] = fresh[restart]
-        actions, memory = self.act(obs, memory)
+        actions, memory = self.act(obs, memory, observed_targets)
         actions = actions.astype(np.float32)
         return (actions[0] if single else actions), (memory,)

@@ -73,14 +73,16 @@ SCENARIOS: dict[str, Scenario] = {
 }
 
 
-def reactor_reward(targets: np.ndarray | torch.Tensor, shutdown_penalty: float = 100.0):
-    """Torch reward and termination functions ``(obs, action, next_obs)`` for fixed targets."""
-    target = torch.as_tensor(np.asarray(targets), dtype=torch.float64)
+def reactor_reward(targets: np.ndarray | torch.Tensor | None, shutdown_penalty: float = 100.0):
+    """Torch reward and termination functions ``(obs, action, next_obs)``: for fixed ``targets``, or
+    (None) for the targets the observation carries in its last three columns (``observe_targets``)."""
+    target = None if targets is None else torch.as_tensor(np.asarray(targets), dtype=torch.float64)
     scales = torch.tensor(REWARD_SCALES, dtype=torch.float64)
     index = list(TARGET_INDICES)
 
     def reward_fn(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
-        distance = (((next_obs[..., index] - target.to(next_obs)) / scales.to(next_obs)) ** 2).sum(-1)
+        wanted = next_obs[..., 10:13] if target is None else target.to(next_obs)
+        distance = (((next_obs[..., index] - wanted) / scales.to(next_obs)) ** 2).sum(-1)
         return -distance - shutdown_penalty * (next_obs[..., 4] >= SHUTDOWN_PRESSURE).to(next_obs.dtype)
 
     def termination_fn(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
@@ -97,13 +99,24 @@ class TwoPhaseReactorEnv(gym.Env):
         (targets drawn per episode) or "base_case" (no disturbance).
     :param render_mode: None or "rgb_array" (a matplotlib figure of the measurements and valves).
     :param shutdown_penalty: subtracted from the reward of the step that reaches 3000 kPa.
+    :param observe_targets: append the episode's targets (F4*, P*, A*) to the observation (13
+        values), so a planner's reward follows them; default: when they are drawn per episode
+        ("random_setpoints"), where a fixed reward could not know them.
 
-    ``info`` holds ``state`` (the true 8-state: N_A, N_B, N_C, N_D, X1..X4), ``time_h`` and ``targets``.
+    ``info`` holds ``state`` (the true 8-state: N_A, N_B, N_C, N_D, X1..X4), ``time_h``, ``targets``
+    and ``shutdown`` (True from the step the pressure reached 3000 kPa; ``pressure`` then says how
+    high). A shut-down plant stays down: stepping it again raises until ``reset``.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
-    def __init__(self, scenario: str = "production_change", render_mode: str | None = None, shutdown_penalty: float = 100.0):
+    def __init__(
+        self,
+        scenario: str = "production_change",
+        render_mode: str | None = None,
+        shutdown_penalty: float = 100.0,
+        observe_targets: bool | None = None,
+    ):
         if scenario not in SCENARIOS:
             raise ValueError(f"Unknown reactor scenario {scenario!r}; choose one of {', '.join(SCENARIOS)}.")
         if render_mode not in (None, "rgb_array"):
@@ -111,26 +124,40 @@ class TwoPhaseReactorEnv(gym.Env):
         self.scenario_name, self.scenario = scenario, SCENARIOS[scenario]
         self.render_mode = render_mode
         self.shutdown_penalty = shutdown_penalty
-        self.observation_space = spaces.Box(-np.inf, np.inf, (10,), np.float64)
+        self.observe_targets = self.scenario.targets is None if observe_targets is None else observe_targets
+        if self.scenario.targets is None and not self.observe_targets:
+            raise ValueError(
+                "scenario='random_setpoints' draws its targets per episode: they must be observed (observe_targets=True) "
+                "for a reward function of the observation to follow them."
+            )
+        self.observation_space = spaces.Box(-np.inf, np.inf, (13 if self.observe_targets else 10,), np.float64)
         self.action_space = spaces.Box(0.0, 100.0, (3,), np.float32)
         self.targets = np.array(self.scenario.targets or BASE_TARGETS)
-        self._reward_functions = reactor_reward(self.targets, shutdown_penalty)
+        self._reward_functions = reactor_reward(None if self.observe_targets else self.targets, shutdown_penalty)
+        self._shut_down = False
         self._state = BASE_STATE[None].copy()
         self._time = 0.0
         self._analysed = vapour_composition(self._state)
         self._history: list[tuple[np.ndarray, np.ndarray]] = []
 
     def torch_reward_functions(self):
-        """(reward_fn, termination_fn) in torch for planners, or None when targets change per episode."""
-        if self.scenario.targets is None:
-            return None
+        """(reward_fn, termination_fn) in torch for planners: the reward ``step`` pays."""
         return self._reward_functions
 
     def _observation(self) -> np.ndarray:
-        return measurements(self._state, self._analysed)[0]
+        measured = measurements(self._state, self._analysed)[0]
+        return np.concatenate([measured, self.targets]) if self.observe_targets else measured
 
     def _info(self) -> dict[str, Any]:
-        return {"state": self._state[0].copy(), "time_h": self._time, "targets": self.targets.copy()}
+        info = {
+            "state": self._state[0].copy(),
+            "time_h": self._time,
+            "targets": self.targets.copy(),
+            "shutdown": self._shut_down,
+        }
+        if self._shut_down:
+            info["pressure"] = float(self._history[-1][0][4])
+        return info
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
@@ -139,12 +166,17 @@ class TwoPhaseReactorEnv(gym.Env):
         self._analysed = vapour_composition(self._state)  # at t = 0 the analyser reports the current one
         if self.scenario.targets is None:
             self.targets = np.array([self.np_random.uniform(low, high) for low, high in RANDOM_TARGET_RANGES])
-            self._reward_functions = reactor_reward(self.targets, self.shutdown_penalty)
+        self._shut_down = False
         obs = self._observation()
         self._history = [(obs, np.full(3, np.nan))]
         return obs, self._info()
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if self._shut_down:
+            raise RuntimeError(
+                f"TwoPhaseReactor-v0 shut down at {self._history[-1][0][4]:.0f} kPa (limit {SHUTDOWN_PRESSURE:.0f}): "
+                "the episode has terminated; call reset() before stepping again."
+            )
         command = np.asarray(action, dtype=np.float64).reshape(3)
         if not np.isfinite(command).all():
             raise ValueError(
@@ -160,6 +192,7 @@ class TwoPhaseReactorEnv(gym.Env):
         before, after = torch.as_tensor(self._history[-1][0]), torch.as_tensor(obs)
         reward = float(reward_fn(before, torch.as_tensor(command), after))
         terminated = bool(termination_fn(before, torch.as_tensor(command), after))
+        self._shut_down = terminated
         self._history.append((obs, command))
         return obs, reward, terminated, False, self._info()
 

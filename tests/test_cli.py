@@ -95,6 +95,7 @@ def test_evaluate_a_model_free_zip_with_video(workspace):
             "--video",
             str(videos),
             "--no-progress",
+            "--trusted",  # SB3's own archives pickle their settings
         ]
     )
     assert code == 0

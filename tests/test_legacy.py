@@ -21,7 +21,9 @@ def test_archives_saved_by_0_1_load_and_plan_as_they_did(name):
     # Saved by regmpc 0.1 (one of each planner, regulariser and model kind), with the actions that
     # version planned from OBS after torch.manual_seed(123): the same code path gives the same numbers.
     cls = PETS if name.startswith("pets") else RegularizedMPC
-    agent = cls.load(DATA / f"regmpc_0.1_{name}.zip")
+    with pytest.raises(ValueError, match=r"pickled.*trusted=True"):
+        cls.load(DATA / f"regmpc_0.1_{name}.zip")
+    agent = cls.load(DATA / f"regmpc_0.1_{name}.zip", trusted=True)
     torch.manual_seed(123)
     actions, _ = agent.predict(OBS, deterministic=True)
     np.testing.assert_allclose(actions, np.array(EXPECTED[name]), atol=1e-6)

@@ -106,7 +106,9 @@ def test_recurrent_agent_learns_closed_loop_and_round_trips(tmp_path):
     assert agent.n_model_fits == 3
     assert all(row["planned_steps"] == 100 for row in agent.episode_history[1:])
     agent.save(tmp_path / "recurrent")
-    loaded = RegularizedMPC.load(tmp_path / "recurrent")
+    with pytest.raises(ValueError, match="pickled/reward_fn"):  # a custom reward can only be pickled
+        RegularizedMPC.load(tmp_path / "recurrent")
+    loaded = RegularizedMPC.load(tmp_path / "recurrent", custom_objects={"reward_fn": upright_reward})
     assert loaded.dynamics == "recurrent" and type(loaded.policy.dynamics).__name__ == "RecurrentDynamics"
     obs = np.array([[0.6, 0.8]], dtype=np.float32)
     agent.set_random_seed(4)

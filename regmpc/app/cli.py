@@ -10,6 +10,7 @@ import json
 import os
 import pathlib
 import sys
+import tempfile
 import zipfile
 from collections.abc import Sequence
 from typing import Any
@@ -49,11 +50,14 @@ def saved_algorithm(path: str | pathlib.Path) -> str:
     try:
         with zipfile.ZipFile(path) as archive:
             data = json.loads(archive.read("data"))
-    except (zipfile.BadZipFile, KeyError, json.JSONDecodeError) as error:
+    except (zipfile.BadZipFile, KeyError, json.JSONDecodeError, UnicodeDecodeError) as error:
         raise ValueError(f"{path} is not a saved agent (not a Stable-Baselines3 zip archive).") from error
+    if not isinstance(data, dict):
+        raise ValueError(f"{path} is not a saved agent: its 'data' entry is a JSON {type(data).__name__}, not an object.")
     if data.get("algorithm") in ("RegularizedMPC", "PETS"):
         return {"RegularizedMPC": "regmpc", "PETS": "pets"}[data["algorithm"]]
-    module = data.get("policy_class", {}).get("__module__", "")
+    policy_class = data.get("policy_class")
+    module = str(policy_class.get("__module__", "")) if isinstance(policy_class, dict) else ""
     for name in ("sac", "td3"):
         if f".{name}." in module:
             return name
@@ -62,8 +66,10 @@ def saved_algorithm(path: str | pathlib.Path) -> str:
     raise ValueError(f"{path} was saved by an algorithm regmpc does not evaluate ({module or 'unknown'}).")
 
 
-def load_agent(path: str | pathlib.Path, algo: str | None, env: gym.Env | None = None):
-    """Load a saved agent, checking that ``algo`` (when given) matches the file."""
+def load_agent(path: str | pathlib.Path, algo: str | None, env: gym.Env | None = None, trusted: bool = False):
+    """Load a saved agent, checking that ``algo`` (when given) matches the file. Nothing in the file
+    runs unless ``trusted``: RegularizedMPC archives need no trust unless they hold pickled objects;
+    Stable-Baselines3's own (SAC, TD3, PPO) always pickle their settings."""
     found = saved_algorithm(path)
     if algo is not None and algo != found:
         raise ValueError(f"{path} was saved by {found}, not {algo}: pass --algo {found}.")
@@ -71,20 +77,42 @@ def load_agent(path: str | pathlib.Path, algo: str | None, env: gym.Env | None =
         from regmpc.pets import PETS
         from regmpc.regmpc import RegularizedMPC
 
-        return (RegularizedMPC if found == "regmpc" else PETS).load(path, env=env)
+        return (RegularizedMPC if found == "regmpc" else PETS).load(path, env=env, trusted=trusted)
+    if not trusted:
+        raise ValueError(
+            f"{path} is a Stable-Baselines3 {found.upper()} archive: its settings are pickled, and unpickling runs whatever "
+            "code they contain. Pass --trusted if you trust its source."
+        )
     import stable_baselines3
 
     return getattr(stable_baselines3, found.upper()).load(path, env=env)
 
 
 # ----------------------------------------------------------------------------- commands
+def check_writable(path: pathlib.Path) -> None:
+    """:raises ValueError: ``path`` cannot be written (checked before a long run, not after it)."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path.parent, prefix=f".{path.name}.", suffix=".check"):
+            pass
+    except OSError as error:
+        raise ValueError(f"cannot write {path}: {error.strerror or error}; choose another path.") from error
+    if path.is_dir():
+        raise ValueError(f"{path} is a folder; give a file path.")
+
+
 def command_train(args: argparse.Namespace) -> None:
     from regmpc.app.zoo import ZOO_ONLY_KEYS, load_config
     from regmpc.common.reporting import EpisodeTable
     from regmpc.regmpc import RegularizedMPC
 
     settings = load_config(args.conf, args.env) if args.conf else {}
-    timesteps = args.timesteps or int(float(settings.get("n_timesteps", 10_000)))
+    timesteps = args.timesteps if args.timesteps is not None else int(float(settings.get("n_timesteps", 10_000)))
+    if timesteps < 1:
+        raise ValueError(f"--timesteps must be at least 1, got {timesteps}.")
+    check_writable(
+        pathlib.Path(args.save).with_suffix(".zip") if pathlib.Path(args.save).suffix == "" else pathlib.Path(args.save)
+    )
     settings = {key: value for key, value in settings.items() if key not in ZOO_ONLY_KEYS}
     if args.planner and args.planner != settings.get("planner", "cem"):
         if settings.pop("planner_kwargs", None):
@@ -95,7 +123,7 @@ def command_train(args: argparse.Namespace) -> None:
     try:
         agent = RegularizedMPC(env, seed=args.seed, tensorboard_log=args.tensorboard_log, **settings)
     except TypeError as error:
-        raise ValueError(f"{args.conf}: {error}") from error
+        raise ValueError(f"{args.conf or 'the settings'}: {error}") from error
     print(f"Training RegularizedMPC ({agent.planner}, regulariser {agent.regularizer}) on {args.env} for {timesteps} steps")
     agent.learn(timesteps, callback=EpisodeTable(), progress_bar=not args.no_progress)
     agent.save(args.save)
@@ -106,7 +134,11 @@ def command_evaluate(args: argparse.Namespace) -> None:
     from regmpc.common.archive import atomic_destination
     from regmpc.common.evaluation import evaluate
 
-    agent = load_agent(args.path, args.algo)
+    if args.episodes < 1:
+        raise ValueError(f"--episodes must be at least 1, got {args.episodes}.")
+    if args.json:
+        check_writable(pathlib.Path(args.json))
+    agent = load_agent(args.path, args.algo, trusted=args.trusted)
     env = make_env(args.env, render_mode="rgb_array" if args.video else None)
     if args.video:
         env = gym.wrappers.RecordVideo(env, args.video, episode_trigger=lambda _: True, disable_logger=True)
@@ -140,7 +172,7 @@ def command_plot(args: argparse.Namespace) -> None:
     if args.figure == "curves":
         written = plots.zoo_learning_curves(args.log_folder, args.env, args.algos, args.output)
     else:
-        agent = load_agent(args.path, "regmpc")
+        agent = load_agent(args.path, "regmpc", trusted=args.trusted)
         results = plots.imagination_vs_reality(agent, make_env(args.env), args.step, args.seed)
         written = plots.plot_imagination(results, args.output, args.env)
     print(f"wrote {written}")
@@ -199,6 +231,11 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate_parser.add_argument("--video", help="folder for mp4 videos of the episodes (headless)")
     evaluate_parser.add_argument("--json", help="write mean, std and per-episode returns here")
     evaluate_parser.add_argument("--seed", type=int, default=0)
+    evaluate_parser.add_argument(
+        "--trusted",
+        action="store_true",
+        help="allow a file that holds pickled objects (runs their code: trusted sources only)",
+    )
     evaluate_parser.add_argument("--no-progress", action="store_true")
     evaluate_parser.set_defaults(run=command_evaluate)
 
@@ -220,6 +257,7 @@ def build_parser() -> argparse.ArgumentParser:
     imagination.add_argument("--step", type=int, default=20, help="time step of the episode to plan from")
     imagination.add_argument("--seed", type=int, default=0)
     imagination.add_argument("-o", "--output", default="imagination_vs_reality.png")
+    imagination.add_argument("--trusted", action="store_true", help="allow a file that holds pickled objects")
     plot.set_defaults(run=command_plot)
 
     reactor = commands.add_parser(
@@ -260,7 +298,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args.run(args)
     except (ValueError, FileNotFoundError, gym.error.Error) as error:
-        print(f"regmpc: error: {error}", file=sys.stderr)
+        print(f"regmpc: error: {' '.join(str(error).split())}", file=sys.stderr)
         return 2
     return 0
 

@@ -45,11 +45,20 @@ def load_config(path: str | pathlib.Path, env_id: str) -> dict[str, Any]:
     path = pathlib.Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"No config file {path}.")
-    entries = yaml.safe_load(path.read_text()) or {}
-    if env_id in entries:
-        return dict(entries[env_id])
-    if "default" in entries:
-        return dict(entries["default"])
+    try:
+        entries = yaml.safe_load(path.read_text()) or {}
+    except yaml.YAMLError as error:
+        raise ValueError(f"{path} is not valid YAML: {' '.join(str(error).split())}") from error
+    if not isinstance(entries, dict):
+        raise ValueError(f"{path} must map environment ids to settings; it holds a {type(entries).__name__}.")
+    for key in (env_id, "default"):
+        if key in entries:
+            entry = entries[key]
+            if not isinstance(entry, dict):
+                raise ValueError(
+                    f"{path}: the entry {key!r} must be a mapping of settings, got {type(entry).__name__} {entry!r}."
+                )
+            return dict(entry)
     raise ValueError(f"{path} has no entry for {env_id} and no 'default' entry; it has: {', '.join(map(str, entries))}.")
 
 

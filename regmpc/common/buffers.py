@@ -1,12 +1,23 @@
 """SB3's replay buffer, plus the two views a model-based agent needs: every stored transition, and
-windows of consecutive steps that never cross an episode boundary."""
+windows of consecutive steps that never cross an episode boundary; saved as plain arrays (no pickle)."""
 
 from __future__ import annotations
 
+import json
+import pathlib
+import warnings
+import zipfile
+from typing import Any
+
 import numpy as np
 import torch
+from gymnasium import spaces
 from numpy.lib.stride_tricks import sliding_window_view
 from stable_baselines3.common.buffers import ReplayBuffer
+
+from regmpc.common.archive import atomic_destination
+
+BUFFER_FORMAT = "regmpc-replay-buffer-1"
 
 
 class EpisodeReplayBuffer(ReplayBuffer):
@@ -14,6 +25,8 @@ class EpisodeReplayBuffer(ReplayBuffer):
 
     Actions are stored as SB3 stores them for Box spaces: scaled to [-1, 1]. The ``dones`` array
     marks the last step of every episode (terminated or truncated), which is what separates windows.
+    A transition with a non-finite observation, action or reward (a sensor glitch, a wrapper bug)
+    is stored but never served: one NaN would turn the model's normalisers and weights NaN.
     """
 
     def _time_order(self) -> np.ndarray:
@@ -22,14 +35,29 @@ class EpisodeReplayBuffer(ReplayBuffer):
             return np.concatenate([np.arange(self.pos, self.buffer_size), np.arange(self.pos)])
         return np.arange(self.pos)
 
+    def _finite(self, order: np.ndarray, warn: bool) -> np.ndarray:
+        """(T, n_envs) bool: the stored steps ``order`` whose values are all finite (``warn``: say how many are not)."""
+        finite = np.ones((len(order), self.n_envs), dtype=bool)
+        for array in (self.observations, self.next_observations, self.actions, self.rewards):
+            finite &= np.isfinite(array[order].reshape(len(order), self.n_envs, -1)).all(axis=-1)
+        if warn and not finite.all():
+            first = int(np.flatnonzero(~finite.all(axis=1))[0])
+            warnings.warn(
+                f"The replay buffer holds {int((~finite).sum())} of {finite.size} transitions with non-finite values "
+                f"(the first at stored step {first}); they are left out of model and regulariser fitting.",
+                stacklevel=3,
+            )
+        return finite
+
     def transitions(self) -> dict[str, torch.Tensor]:
-        """All stored transitions as float32 tensors: ``observations`` (N, O), ``actions`` (N, A),
-        ``next_observations`` (N, O), ``rewards`` (N,), ``dones`` (N,); env columns concatenated."""
+        """All stored transitions with finite values as float32 tensors: ``observations`` (N, O),
+        ``actions`` (N, A), ``next_observations`` (N, O), ``rewards`` (N,), ``dones`` (N,); env columns concatenated."""
         order = self._time_order()
+        keep = self._finite(order, warn=True).T.reshape(-1)  # the same (env, time) order as the rows
 
         def flat(array: np.ndarray) -> torch.Tensor:
             rows = array[order].swapaxes(0, 1)  # (n_envs, T, ...) keeps each env's steps contiguous
-            return torch.as_tensor(rows.reshape(len(order) * self.n_envs, -1), dtype=torch.float32)
+            return torch.as_tensor(rows.reshape(len(order) * self.n_envs, -1)[keep], dtype=torch.float32)
 
         return {
             "observations": flat(self.observations),
@@ -39,22 +67,25 @@ class EpisodeReplayBuffer(ReplayBuffer):
             "dones": flat(self.dones).squeeze(-1),
         }
 
-    def _window_index(self, window: int) -> np.ndarray:
+    def _window_index(self, window: int, warn: bool = False) -> np.ndarray:
         """(N_windows, window) rows into the (time, env)-flattened storage of every run of ``window``
         consecutive steps inside one episode, in time order; env by env."""
         order = self._time_order()
         if len(order) < window:
             return np.zeros((0, window), dtype=np.int64)
         ends = self.dones[order].reshape(len(order), self.n_envs).astype(bool)
+        broken = ~self._finite(order, warn)
         offsets = np.arange(window)
         chunks = []
         for env in range(self.n_envs):
-            # A window starting at i is valid when none of steps i .. i + w - 2 ends an episode.
+            # A window starting at i is valid when none of steps i .. i + w - 2 ends an episode
+            # and all of steps i .. i + w - 1 are finite.
             crossing = (
                 sliding_window_view(ends[:, env], window)[:, :-1].any(axis=1)
                 if window > 1
                 else np.zeros(len(order) - window + 1, bool)
             )
+            crossing |= sliding_window_view(broken[:, env], window).any(axis=1)
             starts = np.flatnonzero(~crossing)
             chunks.append(order[starts[:, None] + offsets] * self.n_envs + env)
         return np.concatenate(chunks)
@@ -77,8 +108,78 @@ class EpisodeReplayBuffer(ReplayBuffer):
         :return: ``observations`` (N, window, O), ``actions`` (N, window, A) and ``next_observations``
             (N, window, O), float32.
         """
-        index = self._window_index(window)
+        index = self._window_index(window, warn=True)
         return {
             key: torch.as_tensor(self._flat(getattr(self, key))[index], dtype=torch.float32)
             for key in ("observations", "actions", "next_observations")
         }
+
+
+_ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
+
+
+def save_buffer(buffer: EpisodeReplayBuffer, path: str | pathlib.Path) -> pathlib.Path:
+    """Write the stored steps of ``buffer`` as a NumPy ``.npz`` (no pickle), atomically: an
+    interrupted save leaves an existing file at ``path`` intact. ``.npz`` is added to a path without suffix."""
+    destination = pathlib.Path(path)
+    if destination.suffix == "":
+        destination = destination.with_suffix(".npz")
+    rows = buffer.buffer_size if buffer.full else buffer.pos
+    arrays = {name: getattr(buffer, name)[:rows] for name in _ARRAYS}
+    meta = {
+        "format": BUFFER_FORMAT,
+        "buffer_size": buffer.buffer_size,
+        "n_envs": buffer.n_envs,
+        "pos": buffer.pos,
+        "full": buffer.full,
+    }
+    with atomic_destination(destination) as temporary, open(temporary, "wb") as handle:
+        np.savez(handle, meta=np.array(json.dumps(meta)), **arrays)
+    return destination
+
+
+def load_buffer(
+    path: str | pathlib.Path, observation_space: spaces.Box, action_space: spaces.Box, n_envs: int, device: Any
+) -> EpisodeReplayBuffer:
+    """A buffer saved by :func:`save_buffer`, checked against the agent's spaces and env count; reads no pickle.
+
+    :raises ValueError: not such a file, or one for other spaces or another number of envs.
+    """
+    path = pathlib.Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"No replay buffer at {path}.")
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            meta = json.loads(str(data["meta"]))
+            arrays = {name: data[name] for name in _ARRAYS}
+    except (ValueError, KeyError, OSError, zipfile.BadZipFile) as error:
+        raise ValueError(
+            f"{path} is not a replay buffer saved by regmpc 0.2 ({error}). A pickled buffer (regmpc 0.1, SB3) can "
+            "run code when loaded: load it only if you trust its source, with load_replay_buffer(path, trusted=True)."
+        ) from error
+    if meta.get("format") != BUFFER_FORMAT or meta.get("n_envs") != n_envs:
+        raise ValueError(
+            f"{path} holds a buffer for {meta.get('n_envs')} envs (format {meta.get('format')}); this agent has {n_envs}."
+        )
+    expected = {
+        "observations": observation_space.shape,
+        "next_observations": observation_space.shape,
+        "actions": action_space.shape,
+        "rewards": (),
+        "dones": (),
+        "timeouts": (),
+    }
+    rows = len(arrays["dones"])
+    for name, shape in expected.items():
+        if arrays[name].shape != (rows, n_envs, *shape):
+            raise ValueError(
+                f"{path}: {name} has shape {arrays[name].shape}, expected ({rows}, {n_envs}, {', '.join(map(str, shape))})."
+            )
+    buffer_size, pos, full = int(meta["buffer_size"]), int(meta["pos"]), bool(meta["full"])
+    if rows != (buffer_size if full else pos) or not 0 <= pos <= buffer_size:
+        raise ValueError(f"{path}: {rows} stored rows do not match position {pos} of a buffer of {buffer_size}.")
+    buffer = EpisodeReplayBuffer(buffer_size, observation_space, action_space, device=device, n_envs=n_envs)
+    for name, values in arrays.items():
+        getattr(buffer, name)[:rows] = values
+    buffer.pos, buffer.full = pos % buffer_size, full
+    return buffer

@@ -17,6 +17,7 @@ stands in: the trapezoid rule for the displacement over the step's sub-steps.
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from dataclasses import dataclass
 from typing import Any
@@ -34,6 +35,9 @@ class RewardSpec:
     termination_fn: TerminationFn | None = None
     exact: bool = True
     note: str = ""
+    origin: dict[str, Any] | None = None
+    """Where to find the functions again, as plain data (what a saved agent stores instead of code):
+    ``{"registered": id}`` or ``{"env": id, "kwargs": {...}}``."""
 
 
 _REGISTRY: dict[str, RewardSpec] = {}
@@ -182,5 +186,17 @@ def known_reward(vec_env: Any) -> RewardSpec | None:
     except AttributeError:
         provided = None
     if provided is not None:
-        return RewardSpec(*provided)
-    return get_reward_spec(env_id)
+        kwargs = dict(getattr(spec, "kwargs", None) or {})
+        reward_fn, termination_fn = provided
+        return RewardSpec(reward_fn, termination_fn, origin={"env": env_id, "kwargs": kwargs} if env_id else None)
+    registered = get_reward_spec(env_id)
+    return dataclasses.replace(registered, origin={"registered": env_id}) if registered is not None else None
+
+
+def find_registered(function: Any) -> dict[str, Any] | None:
+    """``{"registered": id, "part": "reward_fn" | "termination_fn"}`` for a registered function, else None."""
+    for env_id, spec in _REGISTRY.items():
+        for part in ("reward_fn", "termination_fn"):
+            if function is not None and getattr(spec, part) is function:
+                return {"registered": env_id, "part": part}
+    return None

@@ -76,4 +76,5 @@ class AdamPlanner(Planner):
         best_return, index = returns.max(dim=1)
         best_plan = best_per_restart[torch.arange(n_problems, device=start.device), index]
         failed = ~torch.isfinite(best_return)
-        return fall_back_where_failed(best_plan, initial_plan, failed), {"failed": failed}
+        plan, failed = fall_back_where_failed(best_plan, initial_plan, failed)
+        return plan, {"failed": failed}

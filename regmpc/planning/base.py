@@ -44,17 +44,21 @@ class Planner:
         raise NotImplementedError
 
 
-def fall_back_where_failed(plan: torch.Tensor, initial_plan: torch.Tensor, failed: torch.Tensor) -> torch.Tensor:
-    """Return ``initial_plan`` rows where planning failed, logging a warning."""
+def fall_back_where_failed(
+    plan: torch.Tensor, initial_plan: torch.Tensor, failed: torch.Tensor
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """``initial_plan`` rows where planning failed, or where the plan is not finite (a planner's
+    arithmetic overflowed), logging a warning; returns the plans and the rows that failed (B,)."""
+    failed = failed | ~torch.isfinite(plan).flatten(1).all(dim=1)
     if bool(failed.any()):
         logger.warning(
-            "Planning failed for %d of %d states (every candidate's objective was non-finite); "
+            "Planning failed for %d of %d states (every candidate's objective, or the plan, was non-finite); "
             "executing the previous plan shifted by one step.",
             int(failed.sum()),
             failed.numel(),
         )
         plan = torch.where(failed[:, None, None], initial_plan, plan)
-    return plan
+    return plan, failed
 
 
 def finite_or_minus_inf(returns: torch.Tensor) -> torch.Tensor:

@@ -84,4 +84,5 @@ class CEMPlanner(Planner):
             var = keep * var + (1 - keep) * elite_var
             ever_succeeded |= succeeded
         failed = ~ever_succeeded
-        return fall_back_where_failed(mean, initial_plan, failed), {"failed": failed}
+        plan, failed = fall_back_where_failed(mean, initial_plan, failed)
+        return plan, {"failed": failed}

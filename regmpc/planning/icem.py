@@ -118,4 +118,5 @@ class ICEMPlanner(Planner):
             mean, std = torch.where(succeeded, new_mean, mean), torch.where(succeeded, new_std, std)
             kept = elites[:, : self.n_kept] if self.n_kept > 0 else None
         failed = ~torch.isfinite(best_return)
-        return fall_back_where_failed(best_plan, initial_plan, failed), {"failed": failed, "elites": elites[:, : self.n_kept]}
+        plan, failed = fall_back_where_failed(best_plan, initial_plan, failed)
+        return plan, {"failed": failed, "elites": elites[:, : self.n_kept]}

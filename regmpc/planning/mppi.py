@@ -12,8 +12,15 @@ from regmpc.planning.registry import register_planner
 
 
 def mppi_weights(returns: torch.Tensor, temperature: float) -> torch.Tensor:
-    """Softmax of ``returns / temperature`` over candidates (last dim); non-finite returns get weight 0."""
-    return torch.softmax(finite_or_minus_inf(returns) / temperature, dim=-1)
+    """Softmax of ``returns / temperature`` over candidates (last dim); non-finite returns get weight 0.
+
+    The best return is subtracted first, so huge finite returns cannot overflow to ``inf / inf``;
+    a row without a finite return gets NaN weights (the caller treats it as failed).
+    """
+    returns = finite_or_minus_inf(returns)
+    best = returns.max(dim=-1, keepdim=True).values
+    shifted = returns - torch.where(torch.isfinite(best), best, torch.zeros_like(best))
+    return torch.softmax(shifted / temperature, dim=-1)
 
 
 @register_planner("mppi")
@@ -55,9 +62,10 @@ class MPPIPlanner(Planner):
         for _ in range(self.iterations):
             candidates = (mean.unsqueeze(1) + noise.normal_(0.0, self.noise_std)).clamp_(low, high)
             returns, _ = objective(candidates)
-            finite = torch.isfinite(returns).any(dim=1)
             weights = mppi_weights(returns, self.temperature)
             update = (weights[:, :, None, None] * candidates).sum(1)
+            finite = torch.isfinite(returns).any(dim=1) & torch.isfinite(update).flatten(1).all(dim=1)
             mean = torch.where(finite[:, None, None], update, mean)
             succeeded |= finite
-        return fall_back_where_failed(mean, initial_plan, ~succeeded), {"failed": ~succeeded}
+        plan, failed = fall_back_where_failed(mean, initial_plan, ~succeeded)
+        return plan, {"failed": failed}

@@ -39,4 +39,5 @@ class RandomShootingPlanner(Planner):
         best_return, best = finite_or_minus_inf(returns).max(dim=1)
         plan = candidates[torch.arange(shape[0], device=candidates.device), best]
         failed = ~torch.isfinite(best_return)
-        return fall_back_where_failed(plan, initial_plan, failed), {"failed": failed}
+        plan, failed = fall_back_where_failed(plan, initial_plan, failed)
+        return plan, {"failed": failed}

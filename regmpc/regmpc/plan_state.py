@@ -9,6 +9,7 @@ and an empty history.
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,6 +18,7 @@ import torch
 from regmpc.common.types import History
 
 PlanState = tuple[np.ndarray, ...]
+logger = logging.getLogger("regmpc")
 
 
 def shift_one_step(sequences: torch.Tensor) -> torch.Tensor:
@@ -90,6 +92,12 @@ class PlanStateLayout:
                     "pass the state this policy returned for the same number of environments, or None."
                 )
             tensor = torch.as_tensor(values, device=device).clone()
+            broken = ~torch.isfinite(tensor).flatten(1).all(dim=1)
+            if bool(broken.any()):  # a plan that is not finite is a failed plan: start that row afresh
+                logger.warning(
+                    "predict's state holds non-finite %s for %d of %d envs; they start afresh.", slot, int(broken.sum()), n_obs
+                )
+                tensor[broken] = 0.0
             if episode_start is not None:
                 tensor[torch.as_tensor(np.asarray(episode_start, dtype=bool).reshape(n_obs), device=device)] = 0.0
             tensors[slot] = tensor

@@ -83,6 +83,11 @@ class MPCPolicy(BasePolicy):
         self.dynamics = make_dynamics(settings.dynamics, self.obs_dim, self.act_dim, learn_reward, settings.dynamics_kwargs)
         self.regularizer = make_regularizer(settings.regularizer, self.obs_dim, self.act_dim, settings.regularizer_kwargs)
         self.planner = make_planner(settings.planner, settings.planner_kwargs)
+        if self.regularizer is not None and self.regularizer.window > settings.horizon:
+            raise ValueError(
+                f"The regulariser's window ({self.regularizer.window} steps) is longer than the horizon ({settings.horizon}): "
+                "no window would fit in a plan and the penalty would always be zero. Use a window <= horizon."
+            )
         # Fails here, not at the first plan, when the particles do not fit the model.
         self.dynamics.planning_step(self._empty_history(1), settings.n_particles, settings.propagation)
         self.state_layout = PlanStateLayout(

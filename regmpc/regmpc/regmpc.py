@@ -6,26 +6,28 @@ Boney et al., "Regularizing Trajectory Optimization with Denoising Autoencoders"
 from __future__ import annotations
 
 import io
+import json
 import pathlib
 import warnings
+import zipfile
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 import torch
 from gymnasium import spaces
-from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 
-from regmpc.common.archive import ARCHIVE_MARKER, check_agent_archive, save_atomically
-from regmpc.common.buffers import EpisodeReplayBuffer
+from regmpc.common.archive import ARCHIVE_MARKER, check_agent_archive, resolve_zip_path
+from regmpc.common.buffers import EpisodeReplayBuffer, load_buffer, save_buffer
 from regmpc.common.reporting import episode_row
 from regmpc.common.rewards import known_reward
 from regmpc.regmpc.legacy import LEGACY_NAMES, has_legacy_settings, moved_objects, translate_settings
 from regmpc.regmpc.policies import MPCPolicy, MPCSettings
+from regmpc.regmpc.saving import is_agent_archive, read_agent, write_agent
 from regmpc.version import __version__
 
 SelfRegularizedMPC = TypeVar("SelfRegularizedMPC", bound="RegularizedMPC")
@@ -163,12 +165,14 @@ class RegularizedMPC(OffPolicyAlgorithm):
         self.exploration_noise_std = exploration_noise_std
         self.__dict__.update(legacy_settings)
         self._translate_settings(warn=True)
+        self._check_training_settings(learning_rate, buffer_size, batch_size, learning_starts)
         self.algorithm = type(self).__name__
         setattr(self, ARCHIVE_MARKER, __version__)
         self.n_model_fits = 0
         self.last_fit_metrics: dict[str, float] = {}
         self.episode_history: list[dict[str, float]] = []  # one row per finished training episode
         self.env_id: str | None = None
+        self.reward_origin: dict[str, Any] = {}  # where the reward functions came from (what save stores)
         self._plan_state: tuple[np.ndarray, ...] | None = None
         self._episode_log: list[dict[str, list[float]]] = []
         if self.env is not None:
@@ -181,10 +185,13 @@ class RegularizedMPC(OffPolicyAlgorithm):
             self.learning_starts = episode_length if learning_starts is None else learning_starts
             if self.n_envs > 1:
                 self.train_freq = (episode_length, "step")  # SB3 allows episodic training with one env only
-            known = self._known_reward() if reward_fn is None else None
+            known = known_reward(self.env) if reward_fn is None else None
             if known is not None:
-                self.reward_fn = known[0]
-                self.termination_fn = termination_fn if termination_fn is not None else known[1]
+                self.reward_fn = known.reward_fn
+                self.reward_origin = {"reward_fn": known.origin}
+                if termination_fn is None:
+                    self.termination_fn = known.termination_fn
+                    self.reward_origin["termination_fn"] = known.origin
             elif _init_setup_model and reward_fn is None:
                 warnings.warn(
                     f"No reward function is registered for {self.env_id or 'this environment'}: the dynamics model "
@@ -203,6 +210,32 @@ class RegularizedMPC(OffPolicyAlgorithm):
                     f"{type(space).__name__}. Flatten it or wrap the environment to give a Box space."
                 )
 
+    def _check_training_settings(
+        self, learning_rate: Any, buffer_size: int, batch_size: int, learning_starts: int | None
+    ) -> None:
+        """:raises ValueError: a training setting that cannot work, naming the accepted range."""
+        checks = [
+            (
+                isinstance(self.model_epochs, int) and self.model_epochs >= 1,
+                f"model_epochs must be an integer >= 1, got {self.model_epochs!r}",
+            ),
+            (
+                self.regularizer_epochs is None or (isinstance(self.regularizer_epochs, int) and self.regularizer_epochs >= 1),
+                f"regularizer_epochs must be None (= model_epochs) or an integer >= 1, got {self.regularizer_epochs!r}",
+            ),
+            (0.0 <= self.model_val_fraction < 1.0, f"model_val_fraction must be in [0, 1), got {self.model_val_fraction!r}"),
+            (buffer_size >= 1, f"buffer_size must be at least 1 step, got {buffer_size!r}"),
+            (batch_size >= 1, f"batch_size must be at least 1, got {batch_size!r}"),
+            (
+                callable(learning_rate) or learning_rate > 0,
+                f"learning_rate must be positive (or a schedule), got {learning_rate!r}",
+            ),
+            (learning_starts is None or learning_starts >= 0, f"learning_starts must be >= 0 steps, got {learning_starts!r}"),
+        ]
+        for ok, message in checks:
+            if not ok:
+                raise ValueError(message + ".")
+
     def _env_spec(self) -> Any:
         """The first environment's Gymnasium spec (id, step limit), or None for an unregistered one."""
         assert self.env is not None
@@ -211,18 +244,13 @@ class RegularizedMPC(OffPolicyAlgorithm):
         except (AttributeError, IndexError):
             return None
 
-    def _known_reward(self) -> tuple[Any, Any] | None:
-        """(reward_fn, termination_fn) the environment provides, else the registry's for its id."""
-        assert self.env is not None
-        spec = known_reward(self.env)
-        return (spec.reward_fn, spec.termination_fn) if spec is not None else None
-
     def _settings(self) -> MPCSettings:
         """The policy's settings, read from this agent's attributes (their one home)."""
         return MPCSettings(**{name: getattr(self, name) for name in MPCSettings.names()})
 
     def _setup_model(self) -> None:
         self._translate_settings()  # an archive saved by 0.1
+        self.__dict__.update(self.__dict__.pop("_load_overrides", {}))  # load()'s keywords win over the file
         self._setup_lr_schedule()
         self.set_random_seed(self.seed)
         if self.policy_kwargs:
@@ -387,38 +415,85 @@ class RegularizedMPC(OffPolicyAlgorithm):
                 self.logger.record(f"rollout/{key}", row[key])
 
     # ----------------------------------------------------------------------------- save / load
-    def save(
-        self,
-        path: str | pathlib.Path | io.BufferedIOBase,
-        exclude: Any = None,
-        include: Any = None,
-    ) -> None:
-        """Save the whole agent (models, regulariser, normalisers, settings) to a zip.
-
-        Written to a temporary file and moved into place, so a failed save leaves an existing file intact.
-        """
+    def save_replay_buffer(self, path: str | pathlib.Path | io.BufferedIOBase) -> None:  # type: ignore[override]
+        """Save the replay buffer as a NumPy ``.npz`` of its arrays (no pickle), atomically: an
+        interrupted save leaves the previous file intact. ``.npz`` is added to a path without suffix."""
+        if self.replay_buffer is None:
+            raise ValueError("This agent has no replay buffer yet: it is made by learn().")
         if isinstance(path, io.BufferedIOBase):
-            super().save(path, exclude, include)
-            return
-        save_atomically(lambda temporary: BaseAlgorithm.save(self, temporary, exclude, include), path)
+            raise ValueError("save_replay_buffer takes a file path (it writes a temporary file and moves it into place).")
+        save_buffer(self.replay_buffer, path)
+
+    def load_replay_buffer(  # type: ignore[override]
+        self, path: str | pathlib.Path, truncate_last_traj: bool = True, trusted: bool = False
+    ) -> None:
+        """Load a buffer saved by :meth:`save_replay_buffer`, after checking it against this agent's
+        spaces and number of envs. ``truncate_last_traj``: the last stored step ends its episode, so
+        training that resumes there never joins two episodes in one window.
+
+        ``trusted=True`` also accepts a pickled buffer (regmpc 0.1, SB3): unpickling runs whatever
+        code the file holds, so only for a file from a source you trust.
+        """
+        candidate = pathlib.Path(path)
+        if trusted and not zipfile.is_zipfile(candidate):
+            super().load_replay_buffer(candidate, truncate_last_traj)
+            assert isinstance(self.replay_buffer, EpisodeReplayBuffer)
+        else:
+            if not candidate.exists() and candidate.suffix == "":
+                candidate = candidate.with_suffix(".npz")
+            assert isinstance(self.observation_space, spaces.Box) and isinstance(self.action_space, spaces.Box)
+            self.replay_buffer = load_buffer(candidate, self.observation_space, self.action_space, self.n_envs, self.device)
+        buffer = self.replay_buffer
+        if truncate_last_traj and (buffer.pos > 0 or buffer.full):
+            buffer.dones[(buffer.pos - 1) % buffer.buffer_size] = True
+
+    def save(self, path: str | pathlib.Path, exclude: Any = None, include: Any = None) -> None:  # type: ignore[override]
+        """Save the whole agent (models, regulariser, normalisers, settings, progress) to a zip that
+        loads without running code (see :mod:`regmpc.regmpc.saving`).
+
+        Written to a temporary file and moved into place, so a failed save leaves an existing file
+        intact. ``exclude`` / ``include`` (SB3's) are not supported: the archive holds what loading needs.
+        """
+        if exclude or include:
+            raise ValueError("RegularizedMPC.save saves what load needs; exclude= and include= are not supported.")
+        if isinstance(path, io.IOBase):
+            raise ValueError("RegularizedMPC.save takes a file path (it writes a temporary file and moves it into place).")
+        write_agent(self, path)
 
     @classmethod
     def load(  # type: ignore[override]
         cls: type[SelfRegularizedMPC],
-        path: str | pathlib.Path | io.BufferedIOBase,
+        path: str | pathlib.Path,
         env: GymEnv | None = None,
         device: torch.device | str = "auto",
         custom_objects: dict[str, Any] | None = None,
         print_system_info: bool = False,
         force_reset: bool = True,
+        trusted: bool = False,
         **kwargs: Any,
     ) -> SelfRegularizedMPC:
         """Load an agent saved by :meth:`save`; ``env`` is optional (needed only to continue learning).
+        Keywords (``planner="adam"``, ...) replace saved settings.
 
-        :raises ValueError: the file is not a RegularizedMPC archive, or is truncated or corrupted.
+        Loading runs no code from the file: settings are JSON, weights load with ``weights_only``.
+        An archive holding pickled objects (a custom reward function; any archive saved by regmpc 0.1,
+        which was SB3's pickled format) is refused unless ``trusted=True``: unpickling runs whatever
+        code it contains, so pass that only for a file from a source you trust.
+
+        :raises ValueError: the file is not a RegularizedMPC archive, is truncated or corrupted, or
+            holds pickled objects and ``trusted`` is False.
         """
-        if not isinstance(path, io.BufferedIOBase):
-            check_agent_archive(path, cls.__name__)
-            # Our archives always hold this policy; 0.1's referred to it (and to rewards) by old module paths.
-            custom_objects = {**moved_objects(path), "policy_class": cls.policy_aliases["MPCPolicy"], **(custom_objects or {})}
-        return super().load(path, env, device, custom_objects, print_system_info, force_reset, **kwargs)
+        check_agent_archive(path, cls.__name__)
+        with zipfile.ZipFile(resolve_zip_path(path) if not pathlib.Path(path).exists() else path) as archive:
+            data = json.loads(archive.read("data"))
+        if is_agent_archive(data):
+            return read_agent(cls, path, env, device, trusted, custom_objects or {}, kwargs)
+        if not trusted:
+            raise ValueError(
+                f"{path} was saved by regmpc {data.get(ARCHIVE_MARKER, '0.1')} in Stable-Baselines3's format, whose "
+                "settings are pickled: unpickling runs whatever code they contain. Load it only if you trust its source: "
+                "load(path, trusted=True) (regmpc evaluate --trusted); save it again for a file that needs no trust."
+            )
+        # 0.1 referred to this policy (and to rewards) by module paths that have moved.
+        custom_objects = {**moved_objects(path), "policy_class": cls.policy_aliases["MPCPolicy"], **(custom_objects or {})}
+        return super().load(path, env, device, custom_objects, print_system_info, force_reset, _load_overrides=kwargs)

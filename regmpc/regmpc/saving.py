@@ -1,0 +1,160 @@
+"""A RegularizedMPC archive that loads without running code: settings and progress as JSON, spaces
+as data, the reward and termination functions by where to find them again (the reward registry or
+the environment), the weights as tensors (``weights_only``). Only what is none of these (a custom
+reward function, a learning-rate schedule) is pickled, and such an archive loads only when trusted."""
+
+from __future__ import annotations
+
+import pathlib
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from regmpc.common.archive import ARCHIVE_MARKER, box_from_json, box_to_json, from_json, read_archive, to_json, write_archive
+from regmpc.common.rewards import find_registered, get_reward_spec
+from regmpc.version import __version__
+
+AGENT_FORMAT = "regmpc-agent-2"
+# The constructor's settings a saved agent keeps (beside the reward and termination functions).
+SETTINGS = (
+    "planner",
+    "planner_kwargs",
+    "horizon",
+    "regularizer",
+    "reg_weight",
+    "regularizer_kwargs",
+    "regularizer_epochs",
+    "dynamics",
+    "dynamics_kwargs",
+    "n_particles",
+    "propagation",
+    "model_epochs",
+    "learning_rate",
+    "batch_size",
+    "model_val_fraction",
+    "buffer_size",
+    "exploration_noise_std",
+    "replay_buffer_kwargs",
+    "seed",
+    "verbose",
+)
+PROGRESS = (
+    "num_timesteps",
+    "_episode_num",
+    "_n_updates",
+    "n_model_fits",
+    "episode_history",
+    "last_fit_metrics",
+    "learning_starts",
+)
+FUNCTIONS = ("reward_fn", "termination_fn")
+
+
+def write_agent(agent: Any, path: str | pathlib.Path) -> pathlib.Path:
+    """Save ``agent`` (a RegularizedMPC) to ``path`` atomically (``.zip`` added without a suffix)."""
+    pickled: dict[str, Any] = {}
+    settings = {}
+    for name in SETTINGS:
+        try:
+            settings[name] = to_json(getattr(agent, name))
+        except TypeError:
+            pickled[name] = getattr(agent, name)
+    functions = {}
+    for name in FUNCTIONS:
+        function = getattr(agent, name)
+        origin = (getattr(agent, "reward_origin", None) or {}).get(name) or find_registered(function)
+        try:
+            origin = to_json(origin)
+        except TypeError:  # an environment made with settings that are not plain data
+            origin = None
+        if function is None or origin is not None:
+            functions[name] = origin
+        else:
+            pickled[name] = function
+    data = {
+        "format": AGENT_FORMAT,
+        "algorithm": agent.algorithm,
+        ARCHIVE_MARKER: __version__,
+        "env_id": agent.env_id,
+        "n_envs": agent.n_envs,
+        "spaces": {"observation": box_to_json(agent.observation_space), "action": box_to_json(agent.action_space)},
+        "train_freq": [agent.train_freq.frequency, agent.train_freq.unit.value],
+        "settings": settings,
+        "functions": functions,
+        "progress": {name: to_json(getattr(agent, name)) for name in PROGRESS},
+        "pickled": sorted(pickled),
+    }
+    return write_archive(path, data, {"policy": agent.policy.state_dict()}, pickled)
+
+
+def is_agent_archive(data: dict[str, Any]) -> bool:
+    """Whether ``data`` (an archive's JSON) is in this format, not 0.1's SB3-pickled one."""
+    return data.get("format") == AGENT_FORMAT
+
+
+def _function(reference: dict[str, Any] | None, name: str, env: Any) -> Any:
+    """The reward or termination function a saved reference points to."""
+    if reference is None:
+        return None
+    if "registered" in reference:
+        spec = get_reward_spec(reference["registered"])
+        if spec is None:
+            raise ValueError(f"the saved {name} is registered for {reference['registered']!r}, which has no reward here")
+        return getattr(spec, reference.get("part", name))
+    if "env" in reference:
+        part = FUNCTIONS.index(name)
+        if env is not None:
+            return env.env_method("torch_reward_functions", indices=[0])[0][part]
+        made = gym.make(reference["env"], **reference.get("kwargs", {}))
+        functions = made.unwrapped.torch_reward_functions()  # type: ignore[attr-defined]
+        made.close()
+        return functions[part]
+    raise ValueError(f"an unknown reference {reference!r} for {name}")
+
+
+def read_agent(
+    cls: type,
+    path: str | pathlib.Path,
+    env: Any,
+    device: Any,
+    trusted: bool,
+    custom_objects: dict[str, Any],
+    overrides: dict[str, Any],
+) -> Any:
+    """The agent saved at ``path`` by :func:`write_agent`, as an instance of ``cls``.
+
+    :param env: to continue learning (its spaces must match the saved ones), or None.
+    :param custom_objects: SB3's meaning: objects used instead of the file's pickled entries of the
+        same name (which are then not read, so need no trust); other names are ignored.
+    :param overrides: settings that replace the saved ones (another planner, say).
+    """
+    data, weights, objects = read_archive(path, trusted, replaced=tuple(custom_objects))
+    objects.update({name: value for name, value in custom_objects.items() if name in data.get("pickled", ())})
+    settings = {**from_json(data["settings"]), **{name: objects[name] for name in SETTINGS if name in objects}, **overrides}
+    progress = from_json(data["progress"])
+    observation_space, action_space = box_from_json(data["spaces"]["observation"]), box_from_json(data["spaces"]["action"])
+    settings.setdefault("learning_starts", progress.pop("learning_starts"))
+    agent = cls(env=env, device=device, _init_setup_model=False, **settings)
+    if agent.env is None:
+        agent.observation_space, agent.action_space, agent.n_envs = observation_space, action_space, data["n_envs"]
+        agent.env_id = data["env_id"]
+    elif agent.observation_space != observation_space or agent.action_space != action_space:
+        raise ValueError(
+            f"{path} was saved for observation space {observation_space} and action space {action_space}; "
+            f"the environment given has {agent.observation_space} and {agent.action_space}."
+        )
+    for name in FUNCTIONS:
+        if name in overrides:
+            continue
+        reference = data["functions"].get(name)
+        value = objects[name] if name in objects else _function(reference, name, agent.env)
+        setattr(agent, name, value)
+    agent.reward_origin = {name: data["functions"].get(name) for name in FUNCTIONS}
+    agent.train_freq = tuple(data["train_freq"])
+    agent._setup_model()
+    agent.policy.load_state_dict(weights["policy"])
+    for name, value in progress.items():
+        setattr(agent, name, value)
+    agent.num_timesteps = int(np.asarray(agent.num_timesteps))
+    return agent
