@@ -23,7 +23,8 @@ def test_archives_saved_by_0_1_load_and_plan_as_they_did(name):
     cls = PETS if name.startswith("pets") else RegularizedMPC
     with pytest.raises(ValueError, match=r"pickled.*trusted=True"):
         cls.load(DATA / f"regmpc_0.1_{name}.zip")
-    agent = cls.load(DATA / f"regmpc_0.1_{name}.zip", trusted=True)
+    # seed=None: plan from torch's global generator, as 0.1 did (a seeded agent owns its generator)
+    agent = cls.load(DATA / f"regmpc_0.1_{name}.zip", trusted=True, seed=None)
     torch.manual_seed(123)
     actions, _ = agent.predict(OBS, deterministic=True)
     np.testing.assert_allclose(actions, np.array(EXPECTED[name]), atol=1e-6)

@@ -229,3 +229,133 @@ def test_resuming_from_a_mid_episode_checkpoint_never_joins_two_episodes(tmp_pat
     # episode after the reset; they share no window, while windows up to the cut are kept.
     assert resumed.replay_buffer.size() == 69 + 50 and 66 in starts
     assert not any(start in (67, 68) for start in starts)
+
+
+# ----------------------------------------------------------------------------- 1: loading runs no code
+class TouchOnUnpickle:
+    """A pickle payload: unpickling it creates ``path`` (standing for any code an attacker wants run)."""
+
+    def __init__(self, path) -> None:
+        self.path = path
+
+    def __reduce__(self):
+        import pathlib
+
+        return (pathlib.Path.touch, (pathlib.Path(self.path),))
+
+
+def crafted_archives(tmp_path, marker):
+    import base64
+    import pickle
+
+    agent = RegularizedMPC("Pendulum-v1", **TINY)
+    agent.save(tmp_path / "good.zip")
+    with zipfile.ZipFile(tmp_path / "good.zip") as good:
+        entries = {name: good.read(name) for name in good.namelist()}
+    payload = pickle.dumps(TouchOnUnpickle(marker))
+    with zipfile.ZipFile(tmp_path / "pickled_entry.zip", "w") as archive:  # today's format, one entry pickled
+        data = json.loads(entries["data"])
+        data["functions"]["reward_fn"], data["pickled"] = None, ["reward_fn"]
+        for name, content in {**entries, "data": json.dumps(data).encode(), "pickled/reward_fn": payload}.items():
+            archive.writestr(name, content)
+    with zipfile.ZipFile(tmp_path / "sb3_style.zip", "w") as archive:  # 0.1's format, a forged marker and algorithm
+        forged = {
+            "algorithm": "RegularizedMPC",
+            "regmpc_version": "0.1.0",
+            "reward_fn": {":serialized:": base64.b64encode(payload).decode()},
+        }
+        archive.writestr("data", json.dumps(forged))
+        archive.writestr("policy.pth", entries["policy.pth"])
+    (tmp_path / "buffer.pkl").write_bytes(payload)
+
+
+def test_loading_a_crafted_file_runs_none_of_its_code(tmp_path):
+    marker = tmp_path / "pwned"
+    crafted_archives(tmp_path, marker)
+    for name in ("pickled_entry.zip", "sb3_style.zip"):
+        with pytest.raises(ValueError, match="trusted=True"):
+            RegularizedMPC.load(tmp_path / name)
+        assert main(["evaluate", str(tmp_path / name), "--env", "Pendulum-v1", "--episodes", "1"]) == 2
+    agent = RegularizedMPC("Pendulum-v1", **TINY)
+    with pytest.raises(ValueError, match="trusted=True"):
+        agent.load_replay_buffer(tmp_path / "buffer.pkl")
+    assert not marker.exists()
+    # The opt-in does what it says (and so is only for files from a trusted source).
+    with pytest.raises(Exception):  # noqa: B017  the payload is not a reward function: what matters is it ran
+        RegularizedMPC.load(tmp_path / "pickled_entry.zip", trusted=True).predict(np.zeros(3, dtype=np.float32))
+    assert marker.exists()
+
+
+def test_a_saved_agent_is_plain_data_and_tensors():
+    agent = RegularizedMPC("Pendulum-v1", **{**TINY, "planner": "icem", "planner_kwargs": small_planner("icem")}, seed=3)
+    import pathlib
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = pathlib.Path(folder) / "agent.zip"
+        agent.save(path)
+        with zipfile.ZipFile(path) as archive:
+            assert sorted(archive.namelist()) == ["data", "policy.pth"]
+            data = json.loads(archive.read("data"))
+        assert data["functions"]["reward_fn"] == {"registered": "Pendulum-v1"} and data["pickled"] == []
+        loaded = RegularizedMPC.load(path)  # no env, no trust needed
+    assert loaded.policy.settings == agent.policy.settings
+    obs = np.array([0.3, -0.9, 1.5], dtype=np.float32)
+    np.testing.assert_array_equal(loaded.predict(obs, deterministic=True)[0], agent.predict(obs, deterministic=True)[0])
+
+
+# ----------------------------------------------------------------------------- 8: deterministic predict
+@pytest.mark.parametrize("planner", ["cem", "adam", "mppi", "icem", "random"])
+def test_deterministic_predict_gives_the_same_action_for_the_same_observation(planner):
+    settings = {**TINY, "planner": planner, "planner_kwargs": small_planner(planner)}
+    agent = RegularizedMPC("Pendulum-v1", **settings, seed=5)
+    obs = np.array([[0.6, 0.8, -0.5], [-1.0, 0.0, 0.3]], dtype=np.float32)
+    first, _ = agent.predict(obs, deterministic=True)
+    torch.manual_seed(999)  # the global generator does not matter
+    again, _ = agent.predict(obs, deterministic=True)
+    np.testing.assert_array_equal(first, again)
+    twins = [RegularizedMPC("Pendulum-v1", **settings, seed=5) for _ in range(2)]
+    for twin in twins:
+        twin.policy.load_state_dict(agent.policy.state_dict())
+    first_stream, second_stream = ([twin.predict(obs)[0] for _ in range(3)] for twin in twins)
+    np.testing.assert_array_equal(first_stream, second_stream)  # not deterministic, but reproducible
+
+
+# ----------------------------------------------------------------------------- 3: SIGKILL while saving
+SAVER = """
+import sys, gymnasium as gym, torch
+from stable_baselines3.common.monitor import Monitor
+from regmpc import RegularizedMPC
+torch.set_num_threads(1)
+settings = dict(horizon=4, planner_kwargs=dict(population_size=16, n_elites=4), model_epochs=1,
+                dynamics_kwargs=dict(hidden_sizes=[64, 64]), regularizer_kwargs=dict(hidden_sizes=[64, 64]))
+agent = RegularizedMPC(Monitor(gym.make("Pendulum-v1", max_episode_steps=50)), **settings, seed=0)
+agent.learn(int(sys.argv[3]))
+while True:
+    agent.save(sys.argv[1])
+    agent.save_replay_buffer(sys.argv[2])
+    print("saved", flush=True)
+"""
+
+
+def test_killing_a_process_while_it_saves_never_loses_the_previous_files(tmp_path):
+    import random
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    agent_path, buffer_path = tmp_path / "agent.zip", tmp_path / "buffer.npz"
+    rng = random.Random(0)
+    for attempt in range(4):
+        steps = 50 * (attempt + 1)  # each run's files differ from the last
+        child = subprocess.Popen(
+            [sys.executable, "-c", SAVER, str(agent_path), str(buffer_path), str(steps)], stdout=subprocess.PIPE, text=True
+        )
+        assert child.stdout is not None and child.stdout.readline().strip() == "saved"
+        time.sleep(rng.uniform(0.0, 0.15))  # somewhere inside a later save, most likely
+        child.send_signal(signal.SIGKILL)
+        child.wait()
+        loaded = RegularizedMPC.load(agent_path, env=short_pendulum())
+        loaded.load_replay_buffer(buffer_path)
+        assert loaded.replay_buffer.size() == steps

@@ -54,9 +54,12 @@ class Dynamics(nn.Module):
         """Past steps a planning rollout of ``horizon`` steps is warmed up on (0: memoryless)."""
         return 0
 
-    def planning_step(self, history: History | None, n_particles: int, propagation: str):
+    def planning_step(
+        self, history: History | None, n_particles: int, propagation: str, generator: torch.Generator | None = None
+    ):
         """The planning step from B start states (``history``: their recent past when
-        :meth:`history_length` is positive, else None), ``n_particles`` rows per candidate.
+        :meth:`history_length` is positive, else None), ``n_particles`` rows per candidate;
+        ``generator`` draws whatever the step samples (None: torch's global generator).
 
         :return: an object with ``begin(n_candidates) -> StepFn`` (see :class:`StatelessStep`).
         """

@@ -58,13 +58,15 @@ class ProbabilisticDynamics(Dynamics):
         self.max_logvar = nn.Parameter(torch.full((1, 1, self.out_dim), 0.5))
         self.min_logvar = nn.Parameter(torch.full((1, 1, self.out_dim), -10.0))
 
-    def planning_step(self, history: History | None, n_particles: int, propagation: str) -> StatelessStep:
+    def planning_step(
+        self, history: History | None, n_particles: int, propagation: str, generator: torch.Generator | None = None
+    ) -> StatelessStep:
         """A single network (or the members' mean) plans on :meth:`mean_step`; an ensemble with
         particles on :func:`~regmpc.models.propagation.particle_step`. ``history`` is unused."""
         check_propagation(propagation, n_particles, self.ensemble_size)
         if self.ensemble_size == 1 and propagation == "expectation":
             return StatelessStep(self.mean_step())
-        return StatelessStep(particle_step(self, propagation, n_particles))
+        return StatelessStep(particle_step(self, propagation, n_particles, generator))
 
     def fit_buffer(
         self,

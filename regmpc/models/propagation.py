@@ -28,7 +28,7 @@ def check_propagation(propagation: str, n_particles: int, ensemble_size: int) ->
 
 
 def particle_step(
-    model: ProbabilisticDynamics, propagation: str, n_particles: int
+    model: ProbabilisticDynamics, propagation: str, n_particles: int, generator: torch.Generator | None = None
 ) -> Callable[[torch.Tensor, torch.Tensor], tuple[torch.Tensor, torch.Tensor | None]]:
     """A step function over rows grouped by candidate, ``n_particles`` consecutive rows each.
 
@@ -43,7 +43,9 @@ def particle_step(
     def sampled_change(obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """(E, K, .) rows, one block per member -> sampled changes (E, K, out) in env units."""
         mean, logvar = model.normalized_outputs(torch.cat([obs, action], -1))
-        return model.target_normalizer.denormalize(mean + torch.exp(0.5 * logvar) * torch.randn_like(mean))
+        return model.target_normalizer.denormalize(
+            mean + torch.exp(0.5 * logvar) * torch.randn(mean.shape, dtype=mean.dtype, device=mean.device, generator=generator)
+        )
 
     def step(obs: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
         rows = obs.shape[0]
@@ -54,7 +56,7 @@ def particle_step(
             order = None
             if propagation == "ts1":
                 groups = rows // n_particles
-                shuffle = torch.argsort(torch.rand(groups, n_particles, device=obs.device), dim=1)
+                shuffle = torch.argsort(torch.rand(groups, n_particles, device=obs.device, generator=generator), dim=1)
                 order = (shuffle + n_particles * torch.arange(groups, device=obs.device)[:, None]).reshape(-1)
                 obs, action = obs[order], action[order]
             # Row r goes to member r % E: reshape (rows / E, E) and put the members first.

@@ -103,7 +103,9 @@ class RecurrentDynamics(Dynamics):
     def history_length(self, horizon: int) -> int:
         return max(1, self.window - horizon)
 
-    def planning_step(self, history: History | None, n_particles: int, propagation: str) -> RecurrentPlanningStep:
+    def planning_step(
+        self, history: History | None, n_particles: int, propagation: str, generator: torch.Generator | None = None
+    ) -> RecurrentPlanningStep:
         """Every rollout starts from each start state's LSTM state after ``history`` (None: a fresh state)."""
         if n_particles != 1 or propagation != "expectation":
             raise ValueError("dynamics='recurrent' is a single network: use n_particles=1 and propagation='expectation'.")

@@ -61,13 +61,14 @@ class AdamPlanner(Planner):
         low: torch.Tensor,
         high: torch.Tensor,
         previous_elites: torch.Tensor | None = None,
+        generator: torch.Generator | None = None,
     ) -> tuple[torch.Tensor, dict[str, Any]]:
         start = initial_plan
         if self.cem_init_iterations > 0:
-            start, _ = self.cem.plan(objective, initial_plan, low, high)
+            start, _ = self.cem.plan(objective, initial_plan, low, high, generator=generator)
         n_problems = start.shape[0]
         candidates = low + (high - low) * torch.rand(
-            (n_problems, self.n_restarts, *start.shape[1:]), dtype=start.dtype, device=start.device
+            (n_problems, self.n_restarts, *start.shape[1:]), dtype=start.dtype, device=start.device, generator=generator
         )
         candidates[:, 0] = start
         best_per_restart, returns, _ = projected_adam(

@@ -33,10 +33,13 @@ class Planner:
         low: torch.Tensor,
         high: torch.Tensor,
         previous_elites: torch.Tensor | None = None,
+        generator: torch.Generator | None = None,
     ) -> tuple[torch.Tensor, dict[str, Any]]:
         """:param initial_plan: (B, H, A) warm start (the previous plan shifted by one step).
         :param previous_elites: (B, n_kept, H, A) the sequences this planner returned in
             ``info["elites"]`` at the previous step, shifted the same way; ignored when ``n_kept`` is 0.
+        :param generator: the source of every random draw (None: torch's global generator), so an
+            agent that owns a seeded one plans reproducibly.
 
         :return: plan (B, H, A) and info with ``failed`` (B,) bool: problems where every candidate's
             objective was non-finite, for which the initial plan is returned.

@@ -58,6 +58,7 @@ class CEMPlanner(Planner):
         low: torch.Tensor,
         high: torch.Tensor,
         previous_elites: torch.Tensor | None = None,
+        generator: torch.Generator | None = None,
     ) -> tuple[torch.Tensor, dict[str, Any]]:
         n_problems = initial_plan.shape[0]
         mean = initial_plan.clone()
@@ -69,7 +70,7 @@ class CEMPlanner(Planner):
             if float(var.max()) < self.min_variance:
                 break
             constrained_var = torch.minimum(torch.minimum((mean - low) ** 2, (high - mean) ** 2) / 4, var)
-            torch.nn.init.trunc_normal_(noise, 0.0, 1.0, -2.0, 2.0)
+            torch.nn.init.trunc_normal_(noise, 0.0, 1.0, -2.0, 2.0, generator=generator)
             candidates = (mean.unsqueeze(1) + constrained_var.sqrt().unsqueeze(1) * noise).clamp_(low, high)
             returns, _ = objective(candidates)
             elite_returns, elite_index = finite_or_minus_inf(returns).topk(self.n_elites, dim=1)

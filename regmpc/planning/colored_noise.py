@@ -31,7 +31,13 @@ def _spectrum_scale(steps: int, beta: float) -> torch.Tensor:
     return (torch.stack([amplitude, amplitude * imaginary], dim=-1) / std).float()
 
 
-def colored_noise(shape: tuple[int, ...], beta: float, dtype: torch.dtype = torch.float32, device: torch.device | None = None):
+def colored_noise(
+    shape: tuple[int, ...],
+    beta: float,
+    dtype: torch.dtype = torch.float32,
+    device: torch.device | None = None,
+    generator: torch.Generator | None = None,
+):
     """Unit-variance Gaussian samples whose power spectral density along dim -2 falls as 1 / f**beta.
 
     ``beta`` 0 is white noise; 1 pink; 2 red (Brownian-like), smoother action sequences.
@@ -41,6 +47,6 @@ def colored_noise(shape: tuple[int, ...], beta: float, dtype: torch.dtype = torc
     """
     *batch, steps, channels = shape
     scale = _spectrum_scale(steps, float(beta)).to(device)
-    parts = torch.randn((*batch, channels, scale.shape[0], 2), device=device) * scale
+    parts = torch.randn((*batch, channels, scale.shape[0], 2), device=device, generator=generator) * scale
     samples = torch.fft.irfft(torch.view_as_complex(parts), n=steps, dim=-1)
     return samples.transpose(-1, -2).to(dtype).contiguous()

@@ -83,6 +83,7 @@ class ICEMPlanner(Planner):
         low: torch.Tensor,
         high: torch.Tensor,
         previous_elites: torch.Tensor | None = None,
+        generator: torch.Generator | None = None,
     ) -> tuple[torch.Tensor, dict[str, Any]]:
         n_problems = initial_plan.shape[0]
         mean = initial_plan.clone()
@@ -93,7 +94,7 @@ class ICEMPlanner(Planner):
         elites = mean.unsqueeze(1)
         for iteration in range(self.iterations):
             shape = (n_problems, self.population_at(iteration), *mean.shape[1:])
-            noise = colored_noise(shape, self.beta, mean.dtype, mean.device)
+            noise = colored_noise(shape, self.beta, mean.dtype, mean.device, generator)
             samples = (mean.unsqueeze(1) + std.unsqueeze(1) * noise).clamp_(low, high)
             if iteration == 0 and kept is not None:
                 kept[:, :, -1] = samples[:, : kept.shape[1], -1]  # the step the shifted elites have not planned

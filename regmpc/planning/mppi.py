@@ -55,12 +55,13 @@ class MPPIPlanner(Planner):
         low: torch.Tensor,
         high: torch.Tensor,
         previous_elites: torch.Tensor | None = None,
+        generator: torch.Generator | None = None,
     ) -> tuple[torch.Tensor, dict[str, Any]]:
         mean = initial_plan.clone()
         noise = torch.empty((mean.shape[0], self.population_size, *mean.shape[1:]), dtype=mean.dtype, device=mean.device)
         succeeded = torch.zeros(mean.shape[0], dtype=torch.bool, device=mean.device)
         for _ in range(self.iterations):
-            candidates = (mean.unsqueeze(1) + noise.normal_(0.0, self.noise_std)).clamp_(low, high)
+            candidates = (mean.unsqueeze(1) + noise.normal_(0.0, self.noise_std, generator=generator)).clamp_(low, high)
             returns, _ = objective(candidates)
             weights = mppi_weights(returns, self.temperature)
             update = (weights[:, :, None, None] * candidates).sum(1)

@@ -31,9 +31,12 @@ class RandomShootingPlanner(Planner):
         low: torch.Tensor,
         high: torch.Tensor,
         previous_elites: torch.Tensor | None = None,
+        generator: torch.Generator | None = None,
     ) -> tuple[torch.Tensor, dict[str, Any]]:
         shape = (initial_plan.shape[0], self.population_size, *initial_plan.shape[1:])
-        candidates = low + (high - low) * torch.rand(shape, dtype=initial_plan.dtype, device=initial_plan.device)
+        candidates = low + (high - low) * torch.rand(
+            shape, dtype=initial_plan.dtype, device=initial_plan.device, generator=generator
+        )
         candidates = torch.cat([initial_plan.unsqueeze(1), candidates], dim=1)
         returns, _ = objective(candidates)
         best_return, best = finite_or_minus_inf(returns).max(dim=1)

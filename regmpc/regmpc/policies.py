@@ -94,6 +94,14 @@ class MPCPolicy(BasePolicy):
             settings.horizon, self.obs_dim, self.act_dim, self.planner.n_kept, self.dynamics.history_length(settings.horizon)
         )
         self.last_plan_info: dict[str, Any] = {}
+        self.planning_seed: int | None = None
+        self.generator: torch.Generator | None = None
+
+    def seed_planning(self, seed: int | None) -> None:
+        """Own a generator for every random draw of planning, seeded with ``seed`` (None: draw from
+        torch's global generator, as an unseeded SB3 agent does)."""
+        self.planning_seed = seed
+        self.generator = None if seed is None else torch.Generator(device=self.action_low.device).manual_seed(seed)
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         return {**super()._get_constructor_parameters(), "settings": self.settings}
@@ -125,7 +133,7 @@ class MPCPolicy(BasePolicy):
         settings = self.settings
         if history is None:
             history = self._empty_history(start_obs.shape[0])
-        step = self.dynamics.planning_step(history, settings.n_particles, settings.propagation)
+        step = self.dynamics.planning_step(history, settings.n_particles, settings.propagation, self.generator)
         objective = TrajectoryObjective(
             start_obs,
             step,
@@ -162,7 +170,7 @@ class MPCPolicy(BasePolicy):
         started = time.perf_counter()
         objective = self.objective(obs, history, reg_weight, regularizer)
         low, high = -torch.ones(self.act_dim, device=obs.device), torch.ones(self.act_dim, device=obs.device)
-        plan, info = (planner or self.planner).plan(objective, initial_plan, low, high, previous_elites)
+        plan, info = (planner or self.planner).plan(objective, initial_plan, low, high, previous_elites, self.generator)
         with torch.no_grad():
             _, evaluation = objective(plan.unsqueeze(1))
         info.update(
@@ -183,6 +191,10 @@ class MPCPolicy(BasePolicy):
     ) -> tuple[np.ndarray, PlanState]:
         """Plan for one observation or a batch (n_envs, O) and return the first actions.
 
+        With a planning seed (the agent's ``seed``), ``deterministic=True`` replays the same random
+        draws on every call, so the same observation and state give the same action, as for any SB3
+        agent; ``deterministic=False`` continues one reproducible stream and adds the exploration noise.
+
         :return: actions in the environment's units, and the next state (see :mod:`regmpc.regmpc.plan_state`).
         """
         self.set_training_mode(False)
@@ -190,13 +202,16 @@ class MPCPolicy(BasePolicy):
         assert isinstance(obs_tensor, torch.Tensor), "MPCPolicy supports Box observations only"
         obs_tensor = obs_tensor.float().reshape(-1, self.obs_dim)
         inputs = self.state_layout.unpack(state, episode_start, obs_tensor.shape[0], self.device)
+        if deterministic and self.generator is not None:
+            self.generator.manual_seed(self.planning_seed)  # type: ignore[arg-type]
         with torch.no_grad():
             plan, info = self.plan(obs_tensor, inputs.initial_plans, inputs.previous_elites, inputs.history)
         self.last_plan_info = info
         scaled_actions = plan[:, 0].cpu().numpy()
         noise_std = self.settings.exploration_noise_std
         if not deterministic and noise_std > 0:
-            scaled_actions = np.clip(scaled_actions + noise_std * np.random.randn(*scaled_actions.shape), -1.0, 1.0)
+            noise = torch.randn(scaled_actions.shape, generator=self.generator, device=self.action_low.device).cpu().numpy()
+            scaled_actions = np.clip(scaled_actions + noise_std * noise, -1.0, 1.0)
             scaled_actions = scaled_actions.astype(np.float32)
         actions = self.unscale_action(scaled_actions).reshape((-1, *self.action_space.shape))  # type: ignore[misc]
         executed = torch.as_tensor(scaled_actions, device=self.device)

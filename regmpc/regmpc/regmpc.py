@@ -261,6 +261,7 @@ class RegularizedMPC(OffPolicyAlgorithm):
         self.policy = self.policy_class(  # type: ignore[assignment]
             self.observation_space, self.action_space, self.lr_schedule, settings=self._settings()
         ).to(self.device)
+        self.policy.seed_planning(self.seed)
         self._convert_train_freq()
         self.replay_buffer = None  # allocated by learn(): a model loaded for evaluation needs none
         self._plan_state = None
@@ -283,6 +284,12 @@ class RegularizedMPC(OffPolicyAlgorithm):
         for name in LEGACY_NAMES:
             attributes.pop(name, None)
         attributes.update(translated)
+
+    def set_random_seed(self, seed: int | None = None) -> None:
+        """SB3's seeding (Python, NumPy, torch, the action space), and the planners' own generator."""
+        super().set_random_seed(seed)
+        if seed is not None and getattr(self, "policy", None) is not None:
+            self.policy.seed_planning(seed)
 
     def _make_replay_buffer(self) -> EpisodeReplayBuffer:
         assert self.env is not None
