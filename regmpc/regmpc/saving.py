@@ -5,14 +5,32 @@ reward function, a learning-rate schedule) is pickled, and such an archive loads
 
 from __future__ import annotations
 
+import io
+import json
 import pathlib
-from typing import Any
+import zipfile
+from typing import Any, ClassVar, TypeVar
 
 import gymnasium as gym
 import numpy as np
+import torch
+from gymnasium import spaces
+from stable_baselines3.common.type_aliases import GymEnv
 
-from regmpc.common.archive import ARCHIVE_MARKER, box_from_json, box_to_json, from_json, read_archive, to_json, write_archive
+from regmpc.common.archive import (
+    ARCHIVE_MARKER,
+    box_from_json,
+    box_to_json,
+    check_agent_archive,
+    from_json,
+    read_archive,
+    resolve_zip_path,
+    to_json,
+    write_archive,
+)
+from regmpc.common.buffers import EpisodeReplayBuffer, load_buffer, save_buffer
 from regmpc.common.rewards import find_registered, get_reward_spec
+from regmpc.regmpc.legacy import moved_objects
 from regmpc.version import __version__
 
 AGENT_FORMAT = "regmpc-agent-2"
@@ -158,3 +176,103 @@ def read_agent(
         setattr(agent, name, value)
     agent.num_timesteps = int(np.asarray(agent.num_timesteps))
     return agent
+
+
+Agent = TypeVar("Agent", bound="AgentArchive")
+
+
+class AgentArchive:
+    """RegularizedMPC's saving and loading (of the agent and of its replay buffer), kept beside the
+    archive format; the algorithm class lists it first among its bases."""
+
+    replay_buffer: EpisodeReplayBuffer | None
+    observation_space: spaces.Space
+    action_space: spaces.Space
+    n_envs: int
+    device: torch.device
+    policy_aliases: ClassVar[dict[str, Any]]
+
+    def save_replay_buffer(self, path: str | pathlib.Path | io.BufferedIOBase) -> None:  # type: ignore[override]
+        """Save the replay buffer as a NumPy ``.npz`` of its arrays (no pickle), atomically: an
+        interrupted save leaves the previous file intact. ``.npz`` is added to a path without suffix."""
+        if self.replay_buffer is None:
+            raise ValueError("This agent has no replay buffer yet: it is made by learn().")
+        if isinstance(path, io.BufferedIOBase):
+            raise ValueError("save_replay_buffer takes a file path (it writes a temporary file and moves it into place).")
+        save_buffer(self.replay_buffer, path)
+
+    def load_replay_buffer(  # type: ignore[override]
+        self, path: str | pathlib.Path, truncate_last_traj: bool = True, trusted: bool = False
+    ) -> None:
+        """Load a buffer saved by :meth:`save_replay_buffer`, after checking it against this agent's
+        spaces and number of envs. ``truncate_last_traj``: the last stored step ends its episode, so
+        training that resumes there never joins two episodes in one window.
+
+        ``trusted=True`` also accepts a pickled buffer (regmpc 0.1, SB3): unpickling runs whatever
+        code the file holds, so only for a file from a source you trust.
+        """
+        candidate = pathlib.Path(path)
+        if trusted and not zipfile.is_zipfile(candidate):
+            super().load_replay_buffer(candidate, truncate_last_traj)  # type: ignore[misc]
+            assert isinstance(self.replay_buffer, EpisodeReplayBuffer)
+        else:
+            if not candidate.exists() and candidate.suffix == "":
+                candidate = candidate.with_suffix(".npz")
+            assert isinstance(self.observation_space, spaces.Box) and isinstance(self.action_space, spaces.Box)
+            self.replay_buffer = load_buffer(candidate, self.observation_space, self.action_space, self.n_envs, self.device)
+        buffer = self.replay_buffer
+        if truncate_last_traj and (buffer.pos > 0 or buffer.full):
+            buffer.dones[(buffer.pos - 1) % buffer.buffer_size] = True
+
+    def save(self, path: str | pathlib.Path, exclude: Any = None, include: Any = None) -> None:  # type: ignore[override]
+        """Save the whole agent (models, regulariser, normalisers, settings, progress) to a zip that
+        loads without running code (see :mod:`regmpc.regmpc.saving`).
+
+        Written to a temporary file and moved into place, so a failed save leaves an existing file
+        intact. ``exclude`` / ``include`` (SB3's) are not supported: the archive holds what loading needs.
+        """
+        if exclude or include:
+            raise ValueError("RegularizedMPC.save saves what load needs; exclude= and include= are not supported.")
+        if isinstance(path, io.IOBase):
+            raise ValueError("RegularizedMPC.save takes a file path (it writes a temporary file and moves it into place).")
+        write_agent(self, path)
+
+    @classmethod
+    def load(  # type: ignore[override]
+        cls: type[Agent],
+        path: str | pathlib.Path,
+        env: GymEnv | None = None,
+        device: torch.device | str = "auto",
+        custom_objects: dict[str, Any] | None = None,
+        print_system_info: bool = False,
+        force_reset: bool = True,
+        trusted: bool = False,
+        **kwargs: Any,
+    ) -> Agent:
+        """Load an agent saved by :meth:`save`; ``env`` is optional (needed only to continue learning).
+        Keywords (``planner="adam"``, ...) replace saved settings.
+
+        Loading runs no code from the file: settings are JSON, weights load with ``weights_only``.
+        An archive holding pickled objects (a custom reward function; any archive saved by regmpc 0.1,
+        which was SB3's pickled format) is refused unless ``trusted=True``: unpickling runs whatever
+        code it contains, so pass that only for a file from a source you trust.
+
+        :raises ValueError: the file is not a RegularizedMPC archive, is truncated or corrupted, or
+            holds pickled objects and ``trusted`` is False.
+        """
+        check_agent_archive(path, cls.__name__)
+        with zipfile.ZipFile(resolve_zip_path(path) if not pathlib.Path(path).exists() else path) as archive:
+            data = json.loads(archive.read("data"))
+        if is_agent_archive(data):
+            return read_agent(cls, path, env, device, trusted, custom_objects or {}, kwargs)
+        if not trusted:
+            raise ValueError(
+                f"{path} was saved by regmpc {data.get(ARCHIVE_MARKER, '0.1')} in Stable-Baselines3's format, whose "
+                "settings are pickled: unpickling runs whatever code they contain. Load it only if you trust its source: "
+                "load(path, trusted=True) (regmpc evaluate --trusted); save it again for a file that needs no trust."
+            )
+        # 0.1 referred to this policy (and to rewards) by module paths that have moved.
+        custom_objects = {**moved_objects(path), "policy_class": cls.policy_aliases["MPCPolicy"], **(custom_objects or {})}
+        return super().load(  # type: ignore[misc]
+            path, env, device, custom_objects, print_system_info, force_reset, _load_overrides=kwargs
+        )
