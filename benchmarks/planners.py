@@ -181,7 +181,8 @@ def main() -> None:
             weight = settings["reg_weight"] if args.reg_weight is None else args.reg_weight
             overrides = {**settings, "reg_weight": weight if regularizer == "dae" else 0.0}
             torch.manual_seed(args.seed)
-            agent = RegularizedMPC.load(args.model, **overrides)
+            # The cache is this script's own file (maybe saved by regmpc 0.1, whose format pickles): trusted.
+            agent = RegularizedMPC.load(args.model, trusted=True, **overrides)
             result = measure(agent, states, env, args.rounds)
             closed = closed_loop_return(agent, env, states[0][0], states[0][1], args.closed_loop_steps)
             print(

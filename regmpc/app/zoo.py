@@ -14,6 +14,8 @@ import runpy
 import sys
 from typing import Any
 
+from regmpc.common.parts import accepted_keywords
+from regmpc.models import REGULARIZERS
 from regmpc.pets import PETS
 from regmpc.planning import planner_class, planner_names
 from regmpc.regmpc import RegularizedMPC
@@ -84,7 +86,8 @@ def sample_regmpc_params(trial: Any, n_actions: int, n_envs: int, additional_arg
         "horizon": trial.suggest_categorical("horizon", [10, 20, 30]),
         "model_epochs": trial.suggest_categorical("model_epochs", [5, 20, 50, 100]),
     }
-    if config.get("regularizer", "dae") == "dae":
+    regularizer = REGULARIZERS.get(config.get("regularizer", "dae"))
+    if regularizer is not None and "noise_std" in accepted_keywords(regularizer):  # a denoiser
         sampled["regularizer_kwargs"] = {"noise_std": trial.suggest_float("dae_noise_std", 0.05, 0.5, log=True)}
     sampled["planner_kwargs"] = planner_class(planner).sample_settings(_Prefixed(trial, "planner_kwargs."))
     for key in NESTED:
