@@ -10,7 +10,8 @@ export MUJOCO_GL ?= egl
 $(STAMP): setup.cfg pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	# The CPU wheel first: a bare `torch` requirement would pull a multi-GB CUDA build.
+	# torch pinned first: a bare `torch` requirement resolves to the newest (multi-GB CUDA) build; on the
+	# project machines pip finds a local CPU wheel of 2.13.0 (elsewhere add a CPU index, see README).
 	$(PY) -m pip install --quiet torch==2.13.0
 	$(PY) -m pip install --quiet -e ".[test]"
 	@touch $(STAMP)

@@ -1,7 +1,8 @@
 """Gymnasium environments of the paper's experiments (import name ``regmpc_envs``).
 
-Independent of regmpc: ``register_envs()`` adds every id under the ``regmpc/`` namespace, and
-``import regmpc`` calls it.
+Independent of regmpc: importing it registers every id under the ``regmpc/`` namespace (so
+Gymnasium's ``gym.make("regmpc_envs:regmpc/CartpoleSwingup-v0")`` works too); ``register_envs()``
+does it again, safely.
 """
 
 from __future__ import annotations
@@ -25,6 +26,9 @@ def register_envs() -> None:
     for env_id, (entry_point, max_steps) in ENVIRONMENTS.items():
         if env_id not in gym.registry:
             gym.register(id=env_id, entry_point=entry_point, max_episode_steps=max_steps)
+
+
+register_envs()
 
 
 def asset_path(name: str) -> str:

@@ -20,3 +20,21 @@ def small_planner(
 def tiny_networks(width: list[int]) -> dict[str, Any]:
     """The dynamics model and the DAE with hidden widths ``width``."""
     return dict(dynamics_kwargs=dict(hidden_sizes=width), regularizer_kwargs=dict(hidden_sizes=width))
+
+
+def build_and_unpack_wheel(folder):
+    """Build this project's wheel into ``folder`` and install it (no dependencies) into ``folder/site``:
+    (wheel path, site path). Code run with ``site`` first on sys.path, from a folder outside the
+    source tree, sees only what the wheel ships."""
+    import subprocess
+    import sys
+
+    subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(folder), "."],
+        check=True,
+        capture_output=True,
+    )
+    (wheel,) = folder.glob("regmpc-*.whl")
+    site = folder / "site"
+    subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(site), str(wheel)], check=True)
+    return wheel, site

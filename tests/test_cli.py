@@ -142,6 +142,8 @@ def test_zoo_train_enjoy_and_plots(workspace, monkeypatch, capsys):
     )
     assert is_png(figure)
     assert main(["plot", "curves", "--log-folder", "logs", "--env", "Pendulum-v1", "--algos", "sac"]) == 2
+    # rl_zoo3's own results table reads the same runs
+    assert main(["zoo", "plots", "-a", "regmpc", "-e", "Pendulum-v1", "-f", "logs", "--no-display"]) == 0
 
 
 def test_plot_imagination(trained, workspace):

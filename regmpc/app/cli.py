@@ -102,11 +102,16 @@ def check_writable(path: pathlib.Path) -> None:
 
 
 def command_train(args: argparse.Namespace) -> None:
-    from regmpc.app.zoo import ZOO_ONLY_KEYS, load_config
+    from regmpc.app.zoo import ZOO_ONLY_KEYS, load_config, require_extra, shipped_config
     from regmpc.common.reporting import EpisodeTable
     from regmpc.regmpc import RegularizedMPC
 
-    settings = load_config(args.conf, args.env) if args.conf else {}
+    if args.tensorboard_log:
+        require_extra("tensorboard", "tensorboard", "--tensorboard-log")
+    conf = args.conf or shipped_config("regmpc" if args.planner in (None, "cem") else f"regmpc_{args.planner}")
+    if not args.conf and conf is not None:
+        print(f"settings from the shipped {conf.name} (--conf names another)")
+    settings = load_config(conf, args.env) if conf else {}
     timesteps = args.timesteps if args.timesteps is not None else int(float(settings.get("n_timesteps", 10_000)))
     if timesteps < 1:
         raise ValueError(f"--timesteps must be at least 1, got {timesteps}.")
@@ -131,6 +136,7 @@ def command_train(args: argparse.Namespace) -> None:
 
 
 def command_evaluate(args: argparse.Namespace) -> None:
+    from regmpc.app.zoo import require_extra
     from regmpc.common.archive import atomic_destination
     from regmpc.common.evaluation import evaluate
 
@@ -139,6 +145,8 @@ def command_evaluate(args: argparse.Namespace) -> None:
     if args.json:
         check_writable(pathlib.Path(args.json))
     agent = load_agent(args.path, args.algo, trusted=args.trusted)
+    if args.video:
+        require_extra("moviepy", "zoo", "--video")
     env = make_env(args.env, render_mode="rgb_array" if args.video else None)
     if args.video:
         env = gym.wrappers.RecordVideo(env, args.video, episode_trigger=lambda _: True, disable_logger=True)
@@ -158,6 +166,7 @@ def command_evaluate(args: argparse.Namespace) -> None:
     if args.json:
         with atomic_destination(pathlib.Path(args.json)) as temporary:
             temporary.write_text(json.dumps(summary, indent=2))
+        print(f"wrote {args.json}")
 
 
 def command_zoo(args: argparse.Namespace) -> None:
@@ -207,7 +216,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     paper = ReactorExperimentConfig()
 
+    from regmpc.app.zoo import zoo_algorithms
+    from regmpc.version import __version__
+
     parser = argparse.ArgumentParser(prog="regmpc", description="Model-based RL with DAE-regularised trajectory optimisation.")
+    parser.add_argument("--version", action="version", version=f"regmpc {__version__}")
     commands = parser.add_subparsers(dest="command", required=True)
 
     train = commands.add_parser("train", help="train RegularizedMPC with a progress bar and a per-episode table")
@@ -216,7 +229,9 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--timesteps", type=int, help="environment steps (default: the config's n_timesteps, else 10000)")
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--save", default="regmpc_agent.zip", help="where to save the trained agent")
-    train.add_argument("--conf", help="rl-zoo-style YAML, e.g. zoo_configs/regmpc.yml (entry for the env, else 'default')")
+    train.add_argument(
+        "--conf", help="rl-zoo-style YAML (entry for the env, else 'default'); default: the shipped config of the planner"
+    )
     train.add_argument("--tensorboard-log", help="TensorBoard log folder")
     train.add_argument("--no-progress", action="store_true", help="no progress bar")
     train.set_defaults(run=command_train)
@@ -239,7 +254,13 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate_parser.add_argument("--no-progress", action="store_true")
     evaluate_parser.set_defaults(run=command_evaluate)
 
-    zoo = commands.add_parser("zoo", help="rl_zoo3's train / enjoy / record-video / plots with algorithms regmpc, regmpc_adam")
+    algorithms = ", ".join(zoo_algorithms())
+    zoo = commands.add_parser(
+        "zoo",
+        help=f"rl_zoo3's train / enjoy / record-video / plots, with algorithms {algorithms} beside SB3's",
+        description=f"rl_zoo3's commands with algorithms {algorithms} (and SB3's sac, td3, ppo, ...). "
+        "`zoo train` reads the shipped config of its --algo unless -conf names one.",
+    )
     zoo.add_argument("zoo_command", choices=("train", "enjoy", "record-video", "plots"))
     zoo.add_argument("zoo_arguments", nargs=argparse.REMAINDER, help="passed to rl_zoo3 unchanged")
     zoo.set_defaults(run=command_zoo)

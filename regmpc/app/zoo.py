@@ -142,10 +142,39 @@ def register_with_zoo() -> None:
         ExperimentManager.objective = objective_keeping_config  # type: ignore[method-assign]
 
 
+def shipped_config(algo: str) -> pathlib.Path | None:
+    """The YAML this package ships for zoo algorithm ``algo`` (``regmpc.zoo_configs/<algo>.yml``), or None."""
+    from importlib import resources
+
+    path = pathlib.Path(str(resources.files("regmpc.zoo_configs").joinpath(f"{algo}.yml")))
+    return path if path.is_file() else None
+
+
+def require_extra(module: str, extra: str, what: str) -> None:
+    """:raises ValueError: ``module`` is not installed, naming the extra that brings it."""
+    import importlib.util
+
+    if importlib.util.find_spec(module) is None:
+        raise ValueError(f"{what} needs {module}, which is not installed: pip install 'regmpc[{extra}]'.")
+
+
+def with_shipped_config(arguments: list[str]) -> list[str]:
+    """``arguments`` of ``zoo train`` with ``-conf <shipped YAML>`` added when they name none."""
+    if any(argument in ("-conf", "--conf-file") or argument.startswith("--conf-file=") for argument in arguments):
+        return arguments
+    algo = next((arguments[i + 1] for i, a in enumerate(arguments[:-1]) if a == "--algo"), None)
+    config = shipped_config(algo) if algo else None
+    return [*arguments, "-conf", str(config)] if config is not None else arguments
+
+
 def run_zoo(command: str, arguments: list[str]) -> None:
-    """Run rl_zoo3's ``command`` (train, enjoy, record-video, plots) with ``arguments`` as its command line."""
+    """Run rl_zoo3's ``command`` (train, enjoy, record-video, plots) with ``arguments`` as its command
+    line; ``train`` reads this package's shipped config for the algorithm unless ``-conf`` names one."""
     if command not in ZOO_COMMANDS:
         raise ValueError(f"Unknown zoo command {command!r}; choose one of {', '.join(ZOO_COMMANDS)}.")
+    require_extra("rl_zoo3", "zoo", "regmpc zoo")
+    if command == "train":
+        arguments = with_shipped_config(arguments)
     register_with_zoo()
     from rl_zoo3.enjoy import enjoy
     from rl_zoo3.plots.all_plots import all_plots
@@ -159,7 +188,13 @@ def run_zoo(command: str, arguments: list[str]) -> None:
         elif command == "enjoy":
             enjoy()
         elif command == "plots":
-            all_plots()
+            try:
+                all_plots()
+            except IndexError as error:  # numpy's AxisError, from runs evaluated with one episode
+                raise ValueError(
+                    f"rl_zoo3's plots failed ({error}): it needs evaluations of at least 2 episodes (train with "
+                    "--eval-episodes 2 or more); `regmpc plot curves` draws runs evaluated with one."
+                ) from error
         else:
             runpy.run_module("rl_zoo3.record_video", run_name="__main__")
     finally:

@@ -34,8 +34,9 @@ PLANNER_NAMES = {
 REGULARIZER_NAMES = {"dae_window": "window", "dae_noise_std": "noise_std", "dae_stop_gradient": "stop_gradient"}
 DYNAMICS_NAMES = {"ensemble_size": "ensemble_size", "recurrent_window": "window", "recurrent_scaling": "scaling"}
 RENAMED = {"dae_epochs": "regularizer_epochs"}
+NOISE_NAMES = ("exploration_noise_std",)  # becomes action_noise=NormalActionNoise (the agent knows the action shape)
 POLICY_KWARGS_NAMES = ("net_arch", "dae_net_arch", "activation_fn")
-LEGACY_NAMES = (*PLANNER_NAMES, *REGULARIZER_NAMES, *DYNAMICS_NAMES, *RENAMED)
+LEGACY_NAMES = (*PLANNER_NAMES, *REGULARIZER_NAMES, *DYNAMICS_NAMES, *RENAMED, *NOISE_NAMES)
 # Modules of 0.1 whose functions archives refer to by name, and where those functions live now.
 MOVED_MODULES = {
     "regmpc.rewards": "regmpc.common.rewards",
@@ -63,7 +64,7 @@ def translate_settings(settings: dict[str, Any], warn: bool = True) -> dict[str,
         given += [f"policy_kwargs[{name!r}]" for name in POLICY_KWARGS_NAMES if name in (settings.get("policy_kwargs") or {})]
         warnings.warn(
             f"regmpc 0.1 settings {', '.join(given)} are deprecated: pass planner_kwargs, regularizer_kwargs and "
-            "dynamics_kwargs (see README, 'Hyperparameters'). They were translated this time.",
+            "dynamics_kwargs, action_noise (see README, 'Hyperparameters'). They were translated this time.",
             DeprecationWarning,
             stacklevel=4,
         )
@@ -120,6 +121,8 @@ def translate_settings(settings: dict[str, Any], warn: bool = True) -> dict[str,
     for old, new in RENAMED.items():
         if old in settings:
             settings.setdefault(new, settings.pop(old))
+    for old in NOISE_NAMES:  # the agent builds the noise from its own copy of the value
+        settings.pop(old, None)
     return settings
 
 

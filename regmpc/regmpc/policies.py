@@ -35,7 +35,6 @@ class MPCSettings:
     dynamics_kwargs: dict[str, Any] | None
     n_particles: int
     propagation: str
-    exploration_noise_std: float
     reward_fn: RewardFn | None = field(default=None, compare=False)
     termination_fn: TerminationFn | None = field(default=None, compare=False)
 
@@ -44,8 +43,6 @@ class MPCSettings:
             raise ValueError(f"horizon must be at least 1, got {self.horizon}.")
         if not np.isfinite(self.reg_weight) or self.reg_weight < 0:
             raise ValueError(f"reg_weight must be a finite number >= 0, got {self.reg_weight}.")
-        if not np.isfinite(self.exploration_noise_std) or self.exploration_noise_std < 0:
-            raise ValueError(f"exploration_noise_std must be a finite number >= 0, got {self.exploration_noise_std}.")
 
     @classmethod
     def names(cls) -> tuple[str, ...]:
@@ -193,7 +190,8 @@ class MPCPolicy(BasePolicy):
 
         With a planning seed (the agent's ``seed``), ``deterministic=True`` replays the same random
         draws on every call, so the same observation and state give the same action, as for any SB3
-        agent; ``deterministic=False`` continues one reproducible stream and adds the exploration noise.
+        agent; ``deterministic=False`` continues one reproducible stream. (Exploration noise is the
+        agent's ``action_noise``, added during training as SB3 does.)
 
         :return: actions in the environment's units, and the next state (see :mod:`regmpc.regmpc.plan_state`).
         """
@@ -208,11 +206,6 @@ class MPCPolicy(BasePolicy):
             plan, info = self.plan(obs_tensor, inputs.initial_plans, inputs.previous_elites, inputs.history)
         self.last_plan_info = info
         scaled_actions = plan[:, 0].cpu().numpy()
-        noise_std = self.settings.exploration_noise_std
-        if not deterministic and noise_std > 0:
-            noise = torch.randn(scaled_actions.shape, generator=self.generator, device=self.action_low.device).cpu().numpy()
-            scaled_actions = np.clip(scaled_actions + noise_std * noise, -1.0, 1.0)
-            scaled_actions = scaled_actions.astype(np.float32)
         actions = self.unscale_action(scaled_actions).reshape((-1, *self.action_space.shape))  # type: ignore[misc]
         executed = torch.as_tensor(scaled_actions, device=self.device)
         next_state = self.state_layout.pack(plan, info.get("elites"), inputs.history, obs_tensor, executed)

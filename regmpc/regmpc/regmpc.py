@@ -12,7 +12,7 @@ import numpy as np
 import torch
 from gymnasium import spaces
 from stable_baselines3.common.buffers import ReplayBuffer
-from stable_baselines3.common.noise import ActionNoise
+from stable_baselines3.common.noise import ActionNoise, NormalActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
@@ -71,7 +71,10 @@ class RegularizedMPC(AgentArchive, OffPolicyAlgorithm):  # type: ignore[misc]  #
         the environment's own ``torch_reward_functions()`` if it has one, else the function
         registered for its id (``regmpc.common.rewards``), else the model learns the reward (with a warning).
     :param termination_fn: ``(obs, action, next_obs) -> bool``; no reward after imagined termination.
-    :param exploration_noise_std: Gaussian noise on the scaled first action when not deterministic.
+    :param action_noise: SB3's ``ActionNoise`` (e.g. ``NormalActionNoise``), added to the executed
+        (scaled) action of every planned training step, as the paper's exploration experiment does;
+        the zoo's ``noise_type`` / ``noise_std`` make one. 0.1's ``exploration_noise_std=s`` is
+        translated to ``NormalActionNoise(0, s)``.
     :param policy_kwargs: SB3's route to the policy; regmpc's policy takes its settings from the
         keywords above (0.1's ``net_arch``, ``dae_net_arch`` and ``activation_fn`` here are translated).
 
@@ -107,7 +110,7 @@ class RegularizedMPC(AgentArchive, OffPolicyAlgorithm):  # type: ignore[misc]  #
         buffer_size: int = 1_000_000,
         reward_fn: Any = None,
         termination_fn: Any = None,
-        exploration_noise_std: float = 0.0,
+        action_noise: ActionNoise | None = None,
         replay_buffer_kwargs: dict[str, Any] | None = None,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -139,6 +142,7 @@ class RegularizedMPC(AgentArchive, OffPolicyAlgorithm):  # type: ignore[misc]  #
             gradient_steps=1,
             replay_buffer_class=EpisodeReplayBuffer,
             replay_buffer_kwargs=replay_buffer_kwargs,
+            action_noise=action_noise,
             policy_kwargs=policy_kwargs,
             stats_window_size=stats_window_size,
             tensorboard_log=tensorboard_log,
@@ -158,7 +162,6 @@ class RegularizedMPC(AgentArchive, OffPolicyAlgorithm):  # type: ignore[misc]  #
             model_val_fraction,
         )
         self.reward_fn, self.termination_fn = reward_fn, termination_fn
-        self.exploration_noise_std = exploration_noise_std
         self.__dict__.update(legacy_settings)
         self._translate_settings(warn=True)
         self._check_training_settings(learning_rate, buffer_size, batch_size, learning_starts)
@@ -277,6 +280,10 @@ class RegularizedMPC(AgentArchive, OffPolicyAlgorithm):  # type: ignore[misc]  #
         # From a 0.1 archive, which has no *_kwargs, what the constructor put there (PETS's ensemble)
         # must not win over the file's settings.
         translated = translate_settings(old, warn=warn)
+        noise_std = attributes.get("exploration_noise_std") or 0.0
+        if noise_std > 0 and attributes.get("action_noise") is None:
+            shape = self.action_space.shape or (1,)
+            attributes["action_noise"] = NormalActionNoise(np.zeros(shape), noise_std * np.ones(shape))
         for name in LEGACY_NAMES:
             attributes.pop(name, None)
         attributes.update(translated)
@@ -328,7 +335,7 @@ class RegularizedMPC(AgentArchive, OffPolicyAlgorithm):  # type: ignore[misc]  #
             rollout = self.collect_rollouts(
                 self.env,
                 train_freq=self.train_freq,  # type: ignore[arg-type]
-                action_noise=None,
+                action_noise=self.action_noise,
                 callback=callback,
                 learning_starts=self.learning_starts,
                 replay_buffer=self.replay_buffer,
@@ -381,6 +388,8 @@ class RegularizedMPC(AgentArchive, OffPolicyAlgorithm):  # type: ignore[misc]  #
                 log["imagined_return"].append(float(info["imagined_return"][env_index]))
                 log["plan_seconds"].append(info["plan_seconds"])
         scaled_actions = self.policy.scale_action(env_actions)
+        if action_noise is not None and self.n_model_fits > 0:  # exploration around the plan
+            scaled_actions = np.clip(scaled_actions + action_noise(), -1.0, 1.0)
         return self.policy.unscale_action(scaled_actions), scaled_actions
 
     def _ensure_episode_log(self, n_envs: int) -> None:

@@ -15,6 +15,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 from gymnasium import spaces
+from stable_baselines3.common.noise import ActionNoise, NormalActionNoise
 from stable_baselines3.common.type_aliases import GymEnv
 
 from regmpc.common.archive import (
@@ -52,7 +53,7 @@ SETTINGS = (
     "batch_size",
     "model_val_fraction",
     "buffer_size",
-    "exploration_noise_std",
+    "action_noise",
     "replay_buffer_kwargs",
     "seed",
     "verbose",
@@ -75,7 +76,7 @@ def write_agent(agent: Any, path: str | pathlib.Path) -> pathlib.Path:
     settings = {}
     for name in SETTINGS:
         try:
-            settings[name] = to_json(getattr(agent, name))
+            settings[name] = noise_to_json(agent.action_noise) if name == "action_noise" else to_json(getattr(agent, name))
         except TypeError:
             pickled[name] = getattr(agent, name)
     functions = {}
@@ -104,6 +105,21 @@ def write_agent(agent: Any, path: str | pathlib.Path) -> pathlib.Path:
         "pickled": sorted(pickled),
     }
     return write_archive(path, data, {"policy": agent.policy.state_dict()}, pickled)
+
+
+def noise_to_json(noise: ActionNoise | None) -> Any:
+    """SB3's Gaussian action noise as data; any other kind cannot be (TypeError: it is pickled)."""
+    if noise is None:
+        return None
+    if type(noise) is NormalActionNoise:
+        return {"NormalActionNoise": {"mean": noise._mu.tolist(), "sigma": noise._sigma.tolist()}}
+    raise TypeError(f"{type(noise).__name__} is not plain data")
+
+
+def noise_from_json(data: Any) -> ActionNoise | None:
+    if data is None:
+        return None
+    return NormalActionNoise(np.array(data["NormalActionNoise"]["mean"]), np.array(data["NormalActionNoise"]["sigma"]))
 
 
 def is_agent_archive(data: dict[str, Any]) -> bool:
@@ -149,7 +165,9 @@ def read_agent(
     """
     data, weights, objects = read_archive(path, trusted, replaced=tuple(custom_objects))
     objects.update({name: value for name, value in custom_objects.items() if name in data.get("pickled", ())})
-    settings = {**from_json(data["settings"]), **{name: objects[name] for name in SETTINGS if name in objects}, **overrides}
+    settings = from_json(data["settings"])
+    settings["action_noise"] = noise_from_json(settings.get("action_noise"))
+    settings.update({name: objects[name] for name in SETTINGS if name in objects}, **overrides)
     progress = from_json(data["progress"])
     observation_space, action_space = box_from_json(data["spaces"]["observation"]), box_from_json(data["spaces"]["action"])
     settings.setdefault("learning_starts", progress.pop("learning_starts"))

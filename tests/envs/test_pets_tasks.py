@@ -12,6 +12,7 @@ from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import regmpc  # noqa: F401  (registers the environments)
+from tests.helpers import build_and_unpack_wheel
 
 TASKS = {
     # id: (obs dim, actions, episode steps, timestep, frame skip, control limit)
@@ -107,19 +108,10 @@ def test_headless_rendering(env_id):
 
 
 def test_models_ship_inside_the_wheel(tmp_path):
-    subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(tmp_path), "."],
-        check=True,
-        capture_output=True,
-    )
-    (wheel,) = tmp_path.glob("regmpc-*.whl")
+    wheel, target = build_and_unpack_wheel(tmp_path)
     names = zipfile.ZipFile(wheel).namelist()
     for asset in ("ant_gear30.xml", "cartpole_swingup.xml", "reacher7dof.xml", "pusher7dof.xml"):
         assert f"regmpc_envs/assets/{asset}" in names
-    target = tmp_path / "site"
-    subprocess.run(
-        [sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(target), str(wheel)], check=True
-    )
     script = (
         "import sys; sys.path.insert(0, sys.argv[1]); import regmpc, regmpc_envs, gymnasium as gym;"
         "assert regmpc_envs.__file__.startswith(sys.argv[1]), regmpc_envs.__file__;"

@@ -1,0 +1,119 @@
+"""How the package sits in the SB3 / RL Zoo / Gymnasium ecosystem (issue 14)."""
+
+import subprocess
+import sys
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.noise import NormalActionNoise
+
+from regmpc import RegularizedMPC
+from regmpc.app.cli import main
+from regmpc.app.zoo import shipped_config, with_shipped_config, zoo_algorithms
+from tests.helpers import small_planner, tiny_networks
+
+TINY = dict(horizon=6, planner_kwargs=small_planner("cem", 32, 4, 3), model_epochs=3, batch_size=32, **tiny_networks([32]))
+
+
+def test_gymnasium_module_prefix_registers_the_environments():
+    code = "import gymnasium as gym; env = gym.make('regmpc_envs:regmpc/CartpoleSwingup-v0'); env.reset(seed=0); print('ok')"
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert result.stdout.strip() == "ok", result.stderr
+
+
+def test_every_zoo_algorithm_with_a_shipped_config_finds_it():
+    for algo in zoo_algorithms():
+        config = shipped_config(algo)
+        assert config is not None and config.name == f"{algo}.yml", algo
+    arguments = ["--algo", "regmpc_adam", "--env", "Pendulum-v1"]
+    assert with_shipped_config(arguments) == [*arguments, "-conf", str(shipped_config("regmpc_adam"))]
+    assert with_shipped_config([*arguments, "-conf", "mine.yml"]) == [*arguments, "-conf", "mine.yml"]
+
+
+def test_action_noise_perturbs_the_executed_actions_of_planned_steps():
+    noisy = RegularizedMPC(
+        Monitor(gym.make("Pendulum-v1", max_episode_steps=40)),
+        **TINY,
+        seed=0,
+        action_noise=NormalActionNoise(np.zeros(1), 10.0 * np.ones(1)),
+    )
+    quiet = RegularizedMPC(Monitor(gym.make("Pendulum-v1", max_episode_steps=40)), **TINY, seed=0)
+    for agent in (noisy, quiet):
+        agent.learn(80)  # one random episode, then one planned
+    planned = {name: agent.replay_buffer.actions[40:80, 0, 0] for name, agent in (("noisy", noisy), ("quiet", quiet))}
+    assert (np.abs(planned["noisy"]) == 1.0).mean() > 0.8  # sigma 10 on scaled actions: clipped to the bounds
+    assert (np.abs(planned["quiet"]) == 1.0).mean() < 0.5
+
+
+def test_exploration_noise_std_of_0_1_becomes_action_noise():
+    with pytest.warns(DeprecationWarning, match="exploration_noise_std"):
+        agent = RegularizedMPC("Pendulum-v1", **TINY, exploration_noise_std=0.3)
+    assert isinstance(agent.action_noise, NormalActionNoise) and agent.action_noise._sigma.tolist() == [0.3]
+
+
+def test_action_noise_round_trips_through_a_saved_file(tmp_path):
+    agent = RegularizedMPC("Pendulum-v1", **TINY, action_noise=NormalActionNoise(np.zeros(1), 0.2 * np.ones(1)))
+    agent.save(tmp_path / "agent")
+    loaded = RegularizedMPC.load(tmp_path / "agent")  # plain data: no trust needed
+    assert isinstance(loaded.action_noise, NormalActionNoise) and loaded.action_noise._sigma.tolist() == [0.2]
+
+
+def test_a_missing_extra_is_one_line_naming_it(monkeypatch, capsys):
+    import importlib.util
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "rl_zoo3" else real(name, *a))
+    assert main(["zoo", "train", "--algo", "regmpc", "--env", "Pendulum-v1"]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert "pip install 'regmpc[zoo]'" in line
+
+
+def test_version_and_zoo_help_name_everything(capsys):
+    with pytest.raises(SystemExit):
+        main(["--version"])
+    assert "regmpc 0.2.0" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        main(["zoo", "--help"])
+    help_text = " ".join(capsys.readouterr().out.split())
+    for algo in zoo_algorithms():
+        assert algo in help_text
+
+
+def test_the_built_wheel_trains_from_its_shipped_config_and_evaluates_the_result(tmp_path):
+    import zipfile
+
+    from tests.helpers import build_and_unpack_wheel
+
+    wheel, site = build_and_unpack_wheel(tmp_path)
+    assert "regmpc/zoo_configs/regmpc.yml" in zipfile.ZipFile(wheel).namelist()
+    work = tmp_path / "elsewhere"  # no zoo_configs/ folder here: the configs must come from the wheel
+    work.mkdir()
+
+    def regmpc(*arguments: str) -> subprocess.CompletedProcess:
+        code = "import sys; sys.path.insert(0, sys.argv[1]); from regmpc.app.cli import main; sys.exit(main(sys.argv[2:]))"
+        return subprocess.run([sys.executable, "-c", code, str(site), *arguments], capture_output=True, text=True, cwd=work)
+
+    # The shipped regmpc.yml has a 'default' entry; -params shrinks it to a smoke budget.
+    train = regmpc(
+        "zoo",
+        "train",
+        "--algo",
+        "regmpc",
+        "--env",
+        "Pendulum-v1",
+        "-n",
+        "220",
+        "-f",
+        "logs",
+        "-params",
+        "model_epochs:2",
+        "planner_kwargs:dict(population_size=32, n_elites=4)",
+        "horizon:5",
+    )
+    assert train.returncode == 0, train.stderr[-2000:]
+    saved = work / "logs" / "regmpc" / "Pendulum-v1_1" / "Pendulum-v1.zip"
+    assert saved.exists()
+    evaluate = regmpc("evaluate", str(saved), "--env", "Pendulum-v1", "--episodes", "1", "--no-progress")
+    assert evaluate.returncode == 0 and "mean return" in evaluate.stdout, evaluate.stderr[-2000:]
