@@ -117,3 +117,22 @@ def test_the_built_wheel_trains_from_its_shipped_config_and_evaluates_the_result
     assert saved.exists()
     evaluate = regmpc("evaluate", str(saved), "--env", "Pendulum-v1", "--episodes", "1", "--no-progress")
     assert evaluate.returncode == 0 and "mean return" in evaluate.stdout, evaluate.stderr[-2000:]
+
+
+def test_training_curves_are_read_with_sb3s_monitor_loader(tmp_path):
+    from regmpc.app.plots import run_curve
+
+    run = tmp_path / "run"
+    run.mkdir()
+    env = Monitor(gym.make("Pendulum-v1", max_episode_steps=10), filename=str(run / "0"))
+    env.action_space.seed(0)
+    for seed in range(3):
+        env.reset(seed=seed)
+        done = False
+        while not done:
+            _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+            done = terminated or truncated
+    env.close()
+    steps, returns = run_curve(run)
+    np.testing.assert_array_equal(steps, [10, 20, 30])
+    np.testing.assert_allclose(returns, env.get_episode_rewards(), rtol=1e-5)

@@ -149,7 +149,11 @@ def command_evaluate(args: argparse.Namespace) -> None:
         require_extra("moviepy", "zoo", "--video")
     env = make_env(args.env, render_mode="rgb_array" if args.video else None)
     if args.video:
-        env = gym.wrappers.RecordVideo(env, args.video, episode_trigger=lambda _: True, disable_logger=True)
+        # evaluate_policy resets once more after the last episode: record only the evaluated ones
+        episodes = args.episodes
+        env = gym.wrappers.RecordVideo(
+            env, args.video, episode_trigger=lambda episode: episode < episodes, disable_logger=True
+        )
     returns = evaluate(agent, env, args.episodes, args.seed, progress=not args.no_progress)
     env.close()
     summary = {

@@ -41,7 +41,7 @@ class RandomActions:
         self.space.seed(seed)
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
-        return self.space.sample(), state
+        return np.array([self.space.sample() for _ in range(len(observation))]), state
 
 
 def run_demo(output: pathlib.Path, progress: bool = True, timesteps: int = TIMESTEPS) -> dict:
@@ -77,7 +77,11 @@ def run_demo(output: pathlib.Path, progress: bool = True, timesteps: int = TIMES
     )
     # From the bottom, where the swing-up plan must leave the states the model knows best.
     comparison = plots.imagination_vs_reality(loaded, gym.make(ENV_ID), step=0, seed=7)
-    figure = plots.plot_imagination(comparison, output / "imagination_vs_reality.png", ENV_ID)
+    note = (
+        "On Pendulum the model is accurate where the plan goes, so the two gaps are close; the penalty's effect shows "
+        "where planning exploits the model (HalfCheetah: BENCHMARKS.md, 'Planners on one trained model')."
+    )
+    figure = plots.plot_imagination(comparison, output / "imagination_vs_reality.png", ENV_ID, note=note)
     summary = {
         "env": ENV_ID,
         "timesteps": timesteps,

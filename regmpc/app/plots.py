@@ -32,13 +32,17 @@ def run_curve(run: pathlib.Path) -> tuple[np.ndarray, np.ndarray]:
     if evaluations.exists():
         data = np.load(evaluations)
         return data["timesteps"].astype(float), data["results"].mean(axis=1)
-    monitors = sorted(run.glob("*.monitor.csv"))
-    if not monitors:
+    if not any(run.glob("*.monitor.csv")):
         raise FileNotFoundError(f"{run} has no evaluations.npz or *.monitor.csv to plot.")
-    table = np.genfromtxt(monitors[0], delimiter=",", skip_header=2, ndmin=2)
-    if table.size == 0:
-        raise FileNotFoundError(f"{monitors[0]} holds no finished episode yet.")
-    return np.cumsum(table[:, 1]), table[:, 0]
+    from regmpc.app.zoo import require_extra
+
+    require_extra("pandas", "zoo", "reading monitor.csv")
+    from stable_baselines3.common.monitor import load_results
+
+    table = load_results(str(run))  # every monitor file of the run, in time order
+    if len(table) == 0:
+        raise FileNotFoundError(f"{run}'s monitor files hold no finished episode yet.")
+    return np.cumsum(table["l"].to_numpy(dtype=float)), table["r"].to_numpy(dtype=float)
 
 
 def plot_learning_curves(
@@ -56,7 +60,8 @@ def plot_learning_curves(
         grid = np.linspace(min(steps[0] for steps, _ in runs), end, 100)
         for axis, transform in zip(axes[0], (lambda r: r, np.maximum.accumulate)):
             values = np.array([np.interp(grid, steps, transform(returns)) for steps, returns in runs])
-            axis.plot(grid, values.mean(0), label=f"{label} ({len(runs)} run{'s' if len(runs) > 1 else ''})")
+            runs_label = f"{len(runs)} seeds, min-max band" if len(runs) > 1 else "1 seed: no spread band"
+            axis.plot(grid, values.mean(0), label=f"{label} ({runs_label})")
             axis.fill_between(grid, values.min(0), values.max(0), alpha=0.2)
     for axis, name in zip(axes[0], ("return", "best return so far")):
         for label, value in (references or {}).items():
@@ -123,16 +128,22 @@ def imagination_vs_reality(agent, env: gym.Env, step: int, seed: int = 0) -> dic
     return results
 
 
-def plot_imagination(results: dict[str, dict[str, np.ndarray]], output: str | pathlib.Path, title: str = "") -> pathlib.Path:
-    """Imagined vs real per-step rewards of the plans, one panel per planning variant."""
-    figure, axes = new_figure(1, len(results), (5.5 * len(results), 3.8))
+def plot_imagination(
+    results: dict[str, dict[str, np.ndarray]], output: str | pathlib.Path, title: str = "", note: str = ""
+) -> pathlib.Path:
+    """Imagined vs real per-step rewards of the plans, one panel per planning variant; ``note`` is
+    printed under the panels."""
+    figure, axes = new_figure(1, len(results), (5.5 * len(results), 4.2 if note else 3.8))
     for axis, (label, curves) in zip(axes[0], results.items()):
         steps = np.arange(1, len(curves["imagined"]) + 1)
         axis.plot(steps, curves["imagined"], label="imagined (model)")
         axis.plot(steps, curves["real"], label="real (simulator)")
         gap = np.nanmean(np.abs(curves["imagined"] - curves["real"]))
-        axis.set_title(f"{title} {label}: mean |gap| {gap:.3g}".strip())
+        axis.set_title(f"{title}\n{label}: mean |gap| {gap:.3g}".strip(), fontsize=10)
         axis.set_xlabel("step of the plan")
         axis.set_ylabel("reward")
         axis.legend(fontsize=8)
+    if note:
+        figure.text(0.5, 0.01, note, ha="center", va="bottom", fontsize=8, wrap=True)
+        figure.tight_layout(rect=(0, 0.08, 1, 1))
     return save_figure(figure, output)

@@ -1,24 +1,35 @@
-"""Evaluating an agent episode by episode, its ``predict`` state threaded through."""
+"""Evaluating a saved or live agent: SB3's ``evaluate_policy`` (what ``EvalCallback`` runs), its
+``predict`` state threaded through, with a progress bar over episodes."""
 
 from __future__ import annotations
 
 from typing import Any
 
 import gymnasium as gym
-import numpy as np
 
 
 def evaluate(agent: Any, env: gym.Env, episodes: int, seed: int, progress: bool = True) -> list[float]:
-    """Returns of ``episodes`` deterministic episodes, the agent's ``state`` threaded through."""
+    """Returns of ``episodes`` deterministic episodes of ``agent`` on ``env``, seeded once with ``seed``."""
+    from stable_baselines3.common.evaluation import evaluate_policy
+    from stable_baselines3.common.vec_env import DummyVecEnv
     from tqdm.auto import tqdm
 
-    returns = []
-    for episode in tqdm(range(episodes), desc="evaluating", disable=not progress, unit="episode"):
-        obs, _ = env.reset(seed=seed + episode)
-        state, start, done, total = None, True, False, 0.0
-        while not done:
-            action, state = agent.predict(obs, state=state, episode_start=np.array([start]), deterministic=True)
-            obs, reward, terminated, truncated, _ = env.step(action)
-            total, start, done = total + float(reward), False, terminated or truncated
-        returns.append(total)
-    return returns
+    vec_env = DummyVecEnv([lambda: env])
+    vec_env.seed(seed)
+    with tqdm(total=episodes, desc="evaluating", disable=not progress, unit="episode") as bar:
+
+        def count_episodes(local_variables: dict[str, Any], global_variables: dict[str, Any]) -> None:
+            if local_variables.get("done"):
+                bar.update(1)
+
+        returns, _ = evaluate_policy(
+            agent,
+            vec_env,
+            n_eval_episodes=episodes,
+            deterministic=True,
+            return_episode_rewards=True,
+            warn=False,
+            callback=count_episodes,
+        )
+    assert isinstance(returns, list)  # return_episode_rewards=True
+    return [float(value) for value in returns]

@@ -20,7 +20,8 @@ def new_figure(rows: int = 1, columns: int = 1, size: tuple[float, float] = (7.0
 def save_figure(figure, path: str | pathlib.Path) -> pathlib.Path:
     """Lay out ``figure`` and write it as a PNG at ``path``, atomically."""
     destination = pathlib.Path(path)
-    figure.tight_layout()
+    if not figure.texts:  # a figure with a note under its panels has laid itself out around it
+        figure.tight_layout()
     with atomic_destination(destination) as temporary:
         figure.savefig(temporary, format="png")
     return destination

@@ -127,8 +127,10 @@ def test_no_nan_from_valid_action_sequences(pattern):
 def test_render_rgb_array():
     env = TwoPhaseReactorEnv(render_mode="rgb_array")
     env.reset(seed=0)
+    env.action_space.seed(0)
     for _ in range(5):
-        env.step(env.action_space.sample())
+        if env.step(env.action_space.sample())[2]:  # random valves may shut the plant down; it stays down
+            break
     frame = env.render()
     assert frame is not None and frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
     assert frame.std() > 5  # something is drawn
