@@ -8,14 +8,27 @@ from typing import Any
 import gymnasium as gym
 
 
+class SeededResets(gym.Wrapper):
+    """Episode k starts from ``reset(seed=seed + k)``: every evaluation sees the same start states,
+    whatever ran before (a VecEnv seeds only its first reset)."""
+
+    def __init__(self, env: gym.Env, seed: int) -> None:
+        super().__init__(env)
+        self.next_seed = seed
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> Any:
+        self.next_seed += 1
+        return self.env.reset(seed=self.next_seed - 1 if seed is None else seed, options=options)
+
+
 def evaluate(agent: Any, env: gym.Env, episodes: int, seed: int, progress: bool = True) -> list[float]:
-    """Returns of ``episodes`` deterministic episodes of ``agent`` on ``env``, seeded once with ``seed``."""
+    """Returns of ``episodes`` deterministic episodes of ``agent`` on ``env``, episode k from
+    ``reset(seed=seed + k)``."""
     from stable_baselines3.common.evaluation import evaluate_policy
     from stable_baselines3.common.vec_env import DummyVecEnv
     from tqdm.auto import tqdm
 
-    vec_env = DummyVecEnv([lambda: env])
-    vec_env.seed(seed)
+    vec_env = DummyVecEnv([lambda: SeededResets(env, seed)])
     with tqdm(total=episodes, desc="evaluating", disable=not progress, unit="episode") as bar:
 
         def count_episodes(local_variables: dict[str, Any], global_variables: dict[str, Any]) -> None:
