@@ -39,9 +39,8 @@ def workspace(tmp_path_factory):
 @pytest.fixture(scope="module")
 def trained(workspace):
     path = workspace / "agent.zip"
-    code = main(
-        ["train", "--env", "Pendulum-v1", "--conf", str(workspace / "tiny_train.yml"), "--save", str(path), "--no-progress"]
-    )
+    logs = str(workspace / "train_logs")
+    code = main(["train", "--env", "Pendulum-v1", "-conf", str(workspace / "tiny_train.yml"), "--save", str(path), "-f", logs])
     assert code == 0 and path.exists()
     return path
 
@@ -55,18 +54,22 @@ def test_train_prints_a_table_per_episode(workspace, capsys):
             "Pendulum-v1",
             "--planner",
             "adam",
-            "--timesteps",
+            "-n",
             "250",
-            "--conf",
+            "-conf",
             str(workspace / "tiny_train.yml"),
             "--save",
             str(path),
+            "-f",
+            str(workspace / "train_logs"),
             "--no-progress",
+            "-params",  # a zoo flag, passed through: Adam's own settings replace the config's CEM ones
+            "planner_kwargs:dict(iterations=3, n_restarts=2)",
         ]
     )
     out = capsys.readouterr().out
     assert code == 0 and path.exists()
-    assert "Training RegularizedMPC (adam" in out and "imagined(H)" in out
+    assert "Training regmpc_adam on Pendulum-v1" in out and "imagined(H)" in out
     assert len([line for line in out.splitlines() if line.strip().startswith(("1 ", "2 "))]) == 2  # one row per episode
 
 
@@ -216,13 +219,13 @@ def test_train_with_tensorboard(workspace):
             "train",
             "--env",
             "Pendulum-v1",
-            "--timesteps",
+            "-n",
             "210",
-            "--conf",
+            "-conf",
             str(workspace / "tiny_train.yml"),
-            "--save",
-            str(workspace / "tb_agent"),
-            "--tensorboard-log",
+            "-f",
+            str(workspace / "train_logs"),
+            "-tb",
             str(logs),
             "--no-progress",
         ]

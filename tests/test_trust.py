@@ -144,8 +144,9 @@ def bad_archives(tmp_path):
 @pytest.mark.parametrize(
     "arguments, message",
     [
-        (["train", "--env", "Pendulum-v1", "--conf", "{conf}", "--save", "/proc/forbidden/agent.zip"], "cannot write"),
-        (["train", "--env", "Pendulum-v1", "--conf", "{conf}", "--timesteps", "0"], "--timesteps must be at least 1"),
+        (["train", "--env", "Pendulum-v1", "-conf", "{conf}", "--save", "/proc/forbidden/agent.zip"], "cannot write"),
+        (["train", "--env", "Pendulum-v1", "-conf", "{conf}", "-f", "/proc/forbidden"], "cannot write"),
+        (["train", "--env", "Pendulum-v1", "-conf", "{conf}", "--timesteps", "0"], "--timesteps must be at least 1"),
         (["evaluate", "{tmp}/good.zip", "--env", "Pendulum-v1", "--episodes", "0"], "--episodes must be at least 1"),
         (["train", "--env", "Pendulum-v1", "--conf", "{tmp}/broken.yml"], "is not valid YAML"),
         (["train", "--env", "Pendulum-v1", "--conf", "{tmp}/scalar.yml"], "must be a mapping of settings"),

@@ -6,6 +6,7 @@ Bad input ends with one line on stderr (``regmpc: error: ...``) and exit status 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import pathlib
@@ -90,49 +91,76 @@ def load_agent(path: str | pathlib.Path, algo: str | None, env: gym.Env | None =
 
 # ----------------------------------------------------------------------------- commands
 def check_writable(path: pathlib.Path) -> None:
-    """:raises ValueError: ``path`` cannot be written (checked before a long run, not after it)."""
+    """:raises ValueError: ``path`` cannot be written (checked before a long run, not after it).
+    Folders made for the check are removed again; the run makes them when it writes."""
+    missing = [folder for folder in [path.parent, *path.parent.parents] if not folder.exists()]
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         with tempfile.NamedTemporaryFile(dir=path.parent, prefix=f".{path.name}.", suffix=".check"):
             pass
     except OSError as error:
         raise ValueError(f"cannot write {path}: {error.strerror or error}; choose another path.") from error
+    finally:
+        for folder in missing:  # deepest first
+            with contextlib.suppress(OSError):
+                folder.rmdir()
     if path.is_dir():
         raise ValueError(f"{path} is a folder; give a file path.")
 
 
 def command_train(args: argparse.Namespace) -> None:
-    from regmpc.app.zoo import ZOO_ONLY_KEYS, load_config, require_extra, shipped_config
-    from regmpc.common.reporting import EpisodeTable
-    from regmpc.regmpc import RegularizedMPC
+    """``regmpc zoo train`` with friendly defaults: the algorithm from ``--planner``, the shipped
+    config, a table row per episode, checks before the first step, and a copy of the result at
+    ``--save``. Every other zoo flag (``-params``, ``--eval-freq``, ...) passes through."""
+    from regmpc.app.zoo import load_config, require_extra, run_zoo, shipped_config, zoo_algorithms
 
+    algo = args.algo or ("regmpc" if args.planner in (None, "cem") else f"regmpc_{args.planner}")
+    if algo not in zoo_algorithms():
+        raise ValueError(
+            f"regmpc train trains regmpc's algorithms ({', '.join(zoo_algorithms())}); use regmpc zoo train for {algo}."
+        )
     if args.tensorboard_log:
-        require_extra("tensorboard", "tensorboard", "--tensorboard-log")
-    conf = args.conf or shipped_config("regmpc" if args.planner in (None, "cem") else f"regmpc_{args.planner}")
-    if not args.conf and conf is not None:
-        print(f"settings from the shipped {conf.name} (--conf names another)")
-    settings = load_config(conf, args.env) if conf else {}
-    timesteps = args.timesteps if args.timesteps is not None else int(float(settings.get("n_timesteps", 10_000)))
-    if timesteps < 1:
-        raise ValueError(f"--timesteps must be at least 1, got {timesteps}.")
-    check_writable(
-        pathlib.Path(args.save).with_suffix(".zip") if pathlib.Path(args.save).suffix == "" else pathlib.Path(args.save)
+        require_extra("tensorboard", "tensorboard", "-tb/--tensorboard-log")
+    if args.n_timesteps is not None and args.n_timesteps < 1:
+        raise ValueError(f"-n/--timesteps must be at least 1, got {args.n_timesteps}.")
+    conf = pathlib.Path(args.conf) if args.conf else shipped_config(algo)
+    if conf is not None:
+        load_config(conf, args.env)  # a bad file fails here in one line, not inside rl_zoo3
+    check_writable(pathlib.Path(args.log_folder) / ".regmpc_check")
+    save = None
+    if args.save:
+        save = pathlib.Path(args.save).with_suffix(".zip") if pathlib.Path(args.save).suffix == "" else pathlib.Path(args.save)
+        check_writable(save)
+    zoo = ["--algo", algo, "--env", args.env, "-f", args.log_folder, "--seed", str(args.seed)]
+    zoo += ["-conf", str(conf)] if conf is not None else []
+    zoo += ["-n", str(args.n_timesteps)] if args.n_timesteps is not None else []
+    zoo += ["-tb", args.tensorboard_log] if args.tensorboard_log else []
+    zoo += [] if args.no_progress else ["--progress"]
+    extra = list(args.zoo_arguments)
+    ours = ["callback:'regmpc.common.reporting.EpisodeTable'"]  # a row per episode (the config's callback is replaced)
+    if args.planner:  # the zoo algorithm names the class; the planner is a setting, whatever the config says
+        ours.append(f"planner:'{args.planner}'")
+    if "-params" in extra or "--hyperparams" in extra:
+        at = extra.index("-params") if "-params" in extra else extra.index("--hyperparams")
+        extra[at + 1 : at + 1] = ours
+    else:
+        extra += ["-params", *ours]
+    print(f"Training {algo} on {args.env} with {conf or 'rl_zoo3 defaults'}; runs in {args.log_folder}/{algo}/")
+    run_zoo("train", [*zoo, *extra])
+    runs = sorted(
+        (pathlib.Path(args.log_folder) / algo).glob(f"{args.env.replace('/', '-')}_*"), key=lambda run: run.stat().st_mtime
     )
-    settings = {key: value for key, value in settings.items() if key not in ZOO_ONLY_KEYS}
-    if args.planner and args.planner != settings.get("planner", "cem"):
-        if settings.pop("planner_kwargs", None):
-            configured = settings.get("planner", "cem")
-            print(f"--planner {args.planner}: the config's planner_kwargs are {configured}'s; using {args.planner}'s defaults")
-        settings["planner"] = args.planner
-    env = make_env(args.env)
-    try:
-        agent = RegularizedMPC(env, seed=args.seed, tensorboard_log=args.tensorboard_log, **settings)
-    except TypeError as error:
-        raise ValueError(f"{args.conf or 'the settings'}: {error}") from error
-    print(f"Training RegularizedMPC ({agent.planner}, regulariser {agent.regularizer}) on {args.env} for {timesteps} steps")
-    agent.learn(timesteps, callback=EpisodeTable(), progress_bar=not args.no_progress)
-    agent.save(args.save)
-    print(f"saved {pathlib.Path(args.save).with_suffix('.zip')}")
+    saved = runs[-1] / f"{args.env.replace('/', '-')}.zip" if runs else None
+    if saved is None or not saved.exists():
+        raise ValueError(f"rl_zoo3 finished without a saved agent under {args.log_folder}/{algo}/.")
+    if save is not None:
+        from regmpc.common.archive import atomic_destination
+
+        with atomic_destination(save) as temporary:
+            temporary.write_bytes(saved.read_bytes())
+        print(f"saved {save} (a copy of {saved})")
+    else:
+        print(f"saved {saved}")
 
 
 def command_evaluate(args: argparse.Namespace) -> None:
@@ -227,16 +255,23 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"regmpc {__version__}")
     commands = parser.add_subparsers(dest="command", required=True)
 
-    train = commands.add_parser("train", help="train RegularizedMPC with a progress bar and a per-episode table")
-    train.add_argument("--env", required=True, help="environment id, e.g. Pendulum-v1 or regmpc/CartpoleSwingup-v0")
-    train.add_argument("--planner", choices=planner_names(), help="overrides the config's planner")
-    train.add_argument("--timesteps", type=int, help="environment steps (default: the config's n_timesteps, else 10000)")
-    train.add_argument("--seed", type=int, default=0)
-    train.add_argument("--save", default="regmpc_agent.zip", help="where to save the trained agent")
-    train.add_argument(
-        "--conf", help="rl-zoo-style YAML (entry for the env, else 'default'); default: the shipped config of the planner"
+    train = commands.add_parser(
+        "train",
+        help="train RegularizedMPC from a zoo config (regmpc zoo train with friendly defaults and a table per episode)",
+        description="rl_zoo3's train for regmpc's algorithms: its flags (-conf, -n, -tb, -params, -f, --seed, ...) mean "
+        "what they mean there; the algorithm follows --planner and the config defaults to the shipped one.",
     )
-    train.add_argument("--tensorboard-log", help="TensorBoard log folder")
+    train.add_argument("--env", required=True, help="environment id, e.g. Pendulum-v1 or regmpc/CartpoleSwingup-v0")
+    train.add_argument("--planner", choices=planner_names(), help="plan with this planner (zoo algorithm regmpc_<planner>)")
+    train.add_argument("--algo", help="the zoo algorithm (default: from --planner; regmpc, regmpc_adam, ..., pets)")
+    train.add_argument(
+        "-n", "--n-timesteps", "--timesteps", dest="n_timesteps", type=int, help="environment steps (default: the config's)"
+    )
+    train.add_argument("-conf", "--conf-file", "--conf", dest="conf", help="rl-zoo-style YAML (default: the shipped one)")
+    train.add_argument("-tb", "--tensorboard-log", dest="tensorboard_log", help="TensorBoard log folder")
+    train.add_argument("-f", "--log-folder", dest="log_folder", default="logs", help="where the zoo writes its runs")
+    train.add_argument("--seed", type=int, default=0)
+    train.add_argument("--save", help="also copy the trained agent here (.zip)")
     train.add_argument("--no-progress", action="store_true", help="no progress bar")
     train.set_defaults(run=command_train)
 
@@ -319,7 +354,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     if "DISPLAY" not in os.environ:
         os.environ.setdefault("MUJOCO_GL", "egl")  # headless MuJoCo rendering (videos) without a display
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, unknown = parser.parse_known_args(argv)
+    if unknown and args.command != "train":
+        parser.error(f"unrecognized arguments: {' '.join(unknown)}")
+    args.zoo_arguments = unknown if args.command == "train" else getattr(args, "zoo_arguments", [])
     try:
         args.run(args)
     except (ValueError, FileNotFoundError, gym.error.Error) as error:
