@@ -136,3 +136,47 @@ def test_training_curves_are_read_with_sb3s_monitor_loader(tmp_path):
     steps, returns = run_curve(run)
     np.testing.assert_array_equal(steps, [10, 20, 30])
     np.testing.assert_allclose(returns, env.get_episode_rewards(), rtol=1e-5)
+
+
+@pytest.mark.slow
+def test_the_wheel_in_a_fresh_venv_trains_and_evaluates(tmp_path):
+    """The whole install a user makes (`make slow`; minutes: it installs every dependency)."""
+    from tests.helpers import build_and_unpack_wheel
+
+    wheel, _ = build_and_unpack_wheel(tmp_path)
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    pip = [str(venv / "bin" / "python"), "-m", "pip", "install", "-q"]
+    subprocess.run([*pip, "torch==2.13.0"], check=True)  # the CPU build first, as the Makefile does
+    subprocess.run([*pip, f"regmpc[zoo] @ {wheel.resolve().as_uri()}"], check=True)
+    work = tmp_path / "elsewhere"
+    work.mkdir()
+    regmpc = str(venv / "bin" / "regmpc")
+    train = subprocess.run(
+        [
+            regmpc,
+            "train",
+            "--env",
+            "Pendulum-v1",
+            "-n",
+            "220",
+            "--save",
+            "agent.zip",
+            "--no-progress",
+            "-params",
+            "model_epochs:2",
+            "planner_kwargs:dict(population_size=32, n_elites=4)",
+            "horizon:5",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=work,
+    )
+    assert train.returncode == 0, train.stderr[-2000:]
+    evaluate = subprocess.run(
+        [regmpc, "evaluate", "agent.zip", "--env", "Pendulum-v1", "--episodes", "1", "--no-progress"],
+        capture_output=True,
+        text=True,
+        cwd=work,
+    )
+    assert evaluate.returncode == 0 and "mean return" in evaluate.stdout, evaluate.stderr[-2000:]
