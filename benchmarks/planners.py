@@ -163,6 +163,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--retrain", action="store_true")
     parser.add_argument("--model", type=pathlib.Path, default=CACHE)
+    parser.add_argument("--trusted", action="store_true", help="allow a --model file that holds pickled objects")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     if args.retrain or not args.model.exists():
@@ -181,8 +182,8 @@ def main() -> None:
             weight = settings["reg_weight"] if args.reg_weight is None else args.reg_weight
             overrides = {**settings, "reg_weight": weight if regularizer == "dae" else 0.0}
             torch.manual_seed(args.seed)
-            # The cache is this script's own file (maybe saved by regmpc 0.1, whose format pickles): trusted.
-            agent = RegularizedMPC.load(args.model, trusted=True, **overrides)
+            # Its own cache (maybe saved by regmpc 0.1, whose format pickles) is trusted; another file only on request.
+            agent = RegularizedMPC.load(args.model, trusted=args.trusted or args.model == CACHE, **overrides)
             result = measure(agent, states, env, args.rounds)
             closed = closed_loop_return(agent, env, states[0][0], states[0][1], args.closed_loop_steps)
             print(

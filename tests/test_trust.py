@@ -360,3 +360,24 @@ def test_killing_a_process_while_it_saves_never_loses_the_previous_files(tmp_pat
         loaded = RegularizedMPC.load(agent_path, env=short_pendulum())
         loaded.load_replay_buffer(buffer_path)
         assert loaded.replay_buffer.size() == steps
+
+
+def test_a_saved_environment_reference_cannot_import_a_module(tmp_path, monkeypatch):
+    # Gymnasium imports the module named in a "module:EnvId" id; a file must not be able to choose one.
+    marker = tmp_path / "imported"
+    (tmp_path / "planted.py").write_text(f"import pathlib\npathlib.Path({str(marker)!r}).touch()\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    agent = RegularizedMPC("regmpc/CartpoleSwingup-v0", **TINY)
+    agent.save(tmp_path / "good.zip")
+    with zipfile.ZipFile(tmp_path / "good.zip") as good:
+        entries = {name: good.read(name) for name in good.namelist()}
+    data = json.loads(entries["data"])
+    assert data["functions"]["reward_fn"]["env"] == "regmpc/CartpoleSwingup-v0"
+    data["functions"]["reward_fn"]["env"] = "planted:regmpc/CartpoleSwingup-v0"
+    with zipfile.ZipFile(tmp_path / "planted.zip", "w") as archive:
+        for name, content in {**entries, "data": json.dumps(data).encode()}.items():
+            archive.writestr(name, content)
+    with pytest.raises(ValueError, match="not registered here"):
+        RegularizedMPC.load(tmp_path / "planted.zip")
+    assert not marker.exists()
+    assert RegularizedMPC.load(tmp_path / "good.zip").reward_fn is not None  # the honest reference still resolves

@@ -27,15 +27,19 @@ def resolve_zip_path(path: str | pathlib.Path) -> pathlib.Path:
     return path.with_suffix(".zip") if path.suffix == "" else path
 
 
+def existing_archive(path: str | pathlib.Path) -> pathlib.Path:
+    """``path`` if it exists, else ``path.zip`` under SB3's rule (which may not exist either)."""
+    candidate = pathlib.Path(path)
+    return candidate if candidate.exists() else resolve_zip_path(path)
+
+
 def check_agent_archive(path: str | pathlib.Path, algorithm: str) -> None:
     """Raise a clear error unless ``path`` is an intact archive saved by ``algorithm``.
 
     :raises FileNotFoundError: nothing at ``path`` (nor at ``path.zip``).
     :raises ValueError: not a zip archive, truncated or corrupted, or saved by another algorithm.
     """
-    candidate = pathlib.Path(path)
-    if not candidate.exists():
-        candidate = resolve_zip_path(path)
+    candidate = existing_archive(path)
     if not candidate.is_file():
         raise FileNotFoundError(f"No saved {algorithm} agent at {path!s} (nor {candidate!s}).")
     try:
@@ -177,7 +181,7 @@ def read_archive(
 
     :raises ValueError: the archive holds pickled entries and ``trusted`` is False (naming them).
     """
-    with zipfile.ZipFile(resolve_zip_path(path) if not pathlib.Path(path).exists() else path) as archive:
+    with zipfile.ZipFile(existing_archive(path)) as archive:
         data = json.loads(archive.read("data"))
         names = archive.namelist()
         pickled_names = [

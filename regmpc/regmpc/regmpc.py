@@ -305,9 +305,6 @@ class RegularizedMPC(AgentArchive, OffPolicyAlgorithm):  # type: ignore[misc]  #
             **self.replay_buffer_kwargs,
         )
 
-    def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_plan_state", "_episode_log"]
-
     # ----------------------------------------------------------------------------- Algorithm 1
     def learn(
         self: SelfRegularizedMPC,

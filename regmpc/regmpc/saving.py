@@ -23,9 +23,9 @@ from regmpc.common.archive import (
     box_from_json,
     box_to_json,
     check_agent_archive,
+    existing_archive,
     from_json,
     read_archive,
-    resolve_zip_path,
     to_json,
     write_archive,
 )
@@ -137,10 +137,15 @@ def _function(reference: dict[str, Any] | None, name: str, env: Any) -> Any:
             raise ValueError(f"the saved {name} is registered for {reference['registered']!r}, which has no reward here")
         return getattr(spec, reference.get("part", name))
     if "env" in reference:
+        env_id = reference["env"]
+        # Only an id registered here: Gymnasium imports the module named in a "module:EnvId" id, and the
+        # id comes from the file.
+        if not isinstance(env_id, str) or ":" in env_id or env_id not in gym.registry:
+            raise ValueError(f"the saved {name} comes from environment {env_id!r}, which is not registered here")
         part = FUNCTIONS.index(name)
         if env is not None:
             return env.env_method("torch_reward_functions", indices=[0])[0][part]
-        made = gym.make(reference["env"], **reference.get("kwargs", {}))
+        made = gym.make(env_id, **reference.get("kwargs", {}))
         functions = made.unwrapped.torch_reward_functions()  # type: ignore[attr-defined]
         made.close()
         return functions[part]
@@ -192,7 +197,6 @@ def read_agent(
     agent.policy.load_state_dict(weights["policy"])
     for name, value in progress.items():
         setattr(agent, name, value)
-    agent.num_timesteps = int(np.asarray(agent.num_timesteps))
     return agent
 
 
@@ -279,7 +283,7 @@ class AgentArchive:
             holds pickled objects and ``trusted`` is False.
         """
         check_agent_archive(path, cls.__name__)
-        with zipfile.ZipFile(resolve_zip_path(path) if not pathlib.Path(path).exists() else path) as archive:
+        with zipfile.ZipFile(existing_archive(path)) as archive:
             data = json.loads(archive.read("data"))
         if is_agent_archive(data):
             return read_agent(cls, path, env, device, trusted, custom_objects or {}, kwargs)
