@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
+
 import numpy as np
 from regmpc_envs.reactor_pi import MultiloopPI
 from regmpc_envs.reactor_plant import (
@@ -13,7 +15,6 @@ from regmpc_envs.reactor_plant import (
     vapour_composition,
 )
 from regmpc_envs.two_phase_reactor import RANDOM_TARGET_RANGES
-from tqdm.auto import tqdm
 
 
 def collect_pi_data(
@@ -21,7 +22,7 @@ def collect_pi_data(
     n_steps: int = 300,
     seed: int = 0,
     hold_steps: tuple[int, int] = (30, 100),
-    progress: bool = False,
+    progress: Callable[[range], Iterable[int]] | None = None,
 ) -> dict[str, np.ndarray]:
     """Run the PI strategy on ``n_plants`` plants in parallel, each one episode of ``n_steps`` 0.1 h steps
     from the base case, its setpoints redrawn uniformly (ranges ``RANDOM_TARGET_RANGES``) after random
@@ -30,6 +31,7 @@ def collect_pi_data(
     :return: ``observations`` (n_plants, n_steps + 1, 10), ``actions`` (n_plants, n_steps, 3),
         ``setpoints`` (n_plants, n_steps, 3), ``states`` (n_plants, n_steps + 1, 8) and ``lengths``
         (n_plants,): steps until a shutdown (P >= 3000 kPa) ended the episode, NaN after it.
+    :param progress: wraps the range of steps, for example in the caller's progress bar.
     """
     if n_plants < 1 or n_steps < 1:
         raise ValueError(f"collect_pi_data needs n_plants >= 1 and n_steps >= 1, got {n_plants} and {n_steps}.")
@@ -52,7 +54,7 @@ def collect_pi_data(
     lengths = np.full(n_plants, n_steps)
     running = np.ones(n_plants, dtype=bool)
     data["observations"][:, 0], data["states"][:, 0] = obs, state
-    for step in tqdm(range(n_steps), desc="PI data", disable=not progress, unit="step"):
+    for step in (progress or iter)(range(n_steps)):
         change = step >= next_change
         setpoints[change] = rng.uniform(low, high, size=(int(change.sum()), 3))
         next_change[change] += rng.integers(hold_steps[0], hold_steps[1] + 1, size=int(change.sum()))

@@ -33,8 +33,8 @@ def floor_of(module: str) -> tuple[str, int]:
     raise AssertionError(f"{module} is on no floor")
 
 
-def imports_of(path: pathlib.Path) -> set[str]:
-    """regmpc modules ``path`` imports, at any depth, except under ``if TYPE_CHECKING:``."""
+def imports_of(path: pathlib.Path, package: str = "regmpc") -> set[str]:
+    """Modules of ``package`` that ``path`` imports, at any depth, except under ``if TYPE_CHECKING:``."""
     tree = ast.parse(path.read_text())
     skipped = {
         id(node)
@@ -47,8 +47,8 @@ def imports_of(path: pathlib.Path) -> set[str]:
         if id(node) in skipped:
             continue
         if isinstance(node, ast.Import):
-            found |= {alias.name for alias in node.names if alias.name.split(".")[0] == "regmpc"}
-        elif isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] == "regmpc":
+            found |= {alias.name for alias in node.names if alias.name.split(".")[0] == package}
+        elif isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] == package:
             found.add(node.module)
     return found
 
@@ -95,3 +95,14 @@ def test_importing_regmpc_does_not_load_mujoco():
     code = "import sys, regmpc, regmpc.app.cli; assert 'mujoco' not in sys.modules, 'mujoco loaded'; print('ok')"
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert result.returncode == 0 and "ok" in result.stdout, result.stderr
+
+
+def test_one_progress_bar_style():
+    """Every bar is drawn by common/progress.py (tqdm's rich front end, SB3's style): a tqdm.auto bar
+    beside SB3's rich bar garbles the terminal."""
+    envs = pathlib.Path(__file__).parent.parent / "envs"
+    drawing = {
+        str(path.relative_to(PACKAGE.parent)): sorted(imports_of(path, package="tqdm"))
+        for path in [*PACKAGE.rglob("*.py"), *envs.rglob("*.py")]
+    }
+    assert {path: names for path, names in drawing.items() if names} == {"regmpc/common/progress.py": ["tqdm", "tqdm.rich"]}

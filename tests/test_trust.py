@@ -189,6 +189,14 @@ def test_settings_that_cannot_work_are_refused_at_construction(settings, message
         RegularizedMPC("Pendulum-v1", **{**TINY, **settings})
 
 
+def test_a_misspelt_keyword_names_the_nearest_setting_and_all_accepted():
+    said = r"'epochs' \(did you mean 'model_epochs'\?\); it accepts env, planner, .*, regularizer_epochs,"
+    with pytest.raises(TypeError, match=said):
+        RegularizedMPC("Pendulum-v1", epochs=3)
+    with pytest.raises(ValueError, match=r"'population' \(did you mean 'population_size'\?\); it accepts population_size"):
+        RegularizedMPC("Pendulum-v1", planner_kwargs=dict(population=50))
+
+
 # ----------------------------------------------------------------------------- 7: the reactor
 def test_reactor_shutdown_is_flagged_and_final():
     env = TwoPhaseReactorEnv()

@@ -7,6 +7,8 @@ from typing import Any
 
 import gymnasium as gym
 
+from regmpc.common.progress import progress_bar
+
 
 class SeededResets(gym.Wrapper):
     """Episode k starts from ``reset(seed=seed + k)``: every evaluation sees the same start states,
@@ -26,10 +28,9 @@ def evaluate(agent: Any, env: gym.Env, episodes: int, seed: int, progress: bool 
     ``reset(seed=seed + k)``."""
     from stable_baselines3.common.evaluation import evaluate_policy
     from stable_baselines3.common.vec_env import DummyVecEnv
-    from tqdm.auto import tqdm
 
     vec_env = DummyVecEnv([lambda: SeededResets(env, seed)])
-    with tqdm(total=episodes, desc="evaluating", disable=not progress, unit="episode") as bar:
+    with progress_bar(total=episodes, desc="evaluating", enabled=progress, unit="episode") as bar:
 
         def count_episodes(local_variables: dict[str, Any], global_variables: dict[str, Any]) -> None:
             if local_variables.get("done"):

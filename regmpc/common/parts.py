@@ -3,7 +3,9 @@ part's class as the one home of its defaults and a clear error for a keyword it 
 
 from __future__ import annotations
 
+import difflib
 import inspect
+from collections.abc import Iterable
 from typing import Any, TypeVar
 
 Part = TypeVar("Part")
@@ -30,5 +32,15 @@ def build_part(cls: type[Part], what: str, kwargs: dict[str, Any] | None, **fixe
     accepted = accepted_keywords(cls, tuple(fixed))
     unknown = sorted(set(kwargs) - set(accepted))
     if unknown:
-        raise ValueError(f"{what} has {', '.join(map(repr, unknown))}; it accepts {', '.join(accepted) or 'nothing'}.")
+        raise ValueError(f"{what} has {unknown_keywords(unknown, accepted)}")
     return cls(**fixed, **kwargs)
+
+
+def unknown_keywords(unknown: Iterable[str], accepted: Iterable[str]) -> str:
+    """ "'epochs' (did you mean 'model_epochs'?); it accepts ...": the end of an unknown-keyword error."""
+    accepted = list(accepted)
+    named = []
+    for name in unknown:
+        near = difflib.get_close_matches(name, accepted, n=1)
+        named.append(f"{name!r}" + (f" (did you mean {near[0]!r}?)" if near else ""))
+    return f"{', '.join(named)}; it accepts {', '.join(accepted) or 'nothing'}."

@@ -6,7 +6,6 @@ import math
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
-from tqdm.auto import tqdm
 
 COLUMNS = (
     ("episode", "episode", "{:>7.0f}"),
@@ -68,13 +67,13 @@ class EpisodeTable(BaseCallback):
         self._printed = 0
 
     def _on_training_start(self) -> None:
-        tqdm.write(header())
+        print(header(), flush=True)
         self._printed = len(getattr(self.model, "episode_history", []))
 
     def _on_step(self) -> bool:
         history = getattr(self.model, "episode_history", [])
         while self._printed < len(history):
-            tqdm.write(format_row(history[self._printed]))
+            print(format_row(history[self._printed]), flush=True)
             self._printed += 1
         return True
 

@@ -7,6 +7,7 @@ model -> both plans and the PI strategy executed on the real plant -> figure and
 
 from __future__ import annotations
 
+import functools
 import json
 import pathlib
 import time
@@ -21,6 +22,7 @@ from regmpc_envs.two_phase_reactor import REWARD_SCALES, SCENARIOS, TARGET_INDIC
 
 from regmpc.common.archive import atomic_destination
 from regmpc.common.figures import new_figure, save_figure
+from regmpc.common.progress import progress_bar
 from regmpc.models import DenoisingAutoencoder
 from regmpc.models.recurrent import RecurrentDynamics
 from regmpc.planning.open_loop import optimize_open_loop
@@ -133,7 +135,8 @@ def run_reactor_experiment(config: ReactorExperimentConfig, output: pathlib.Path
     output.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     print(f"1/4 PI data: {config.n_plants} plants x {config.n_steps} steps = {config.n_plants * config.n_steps} transitions")
-    data = collect_pi_data(config.n_plants, config.n_steps, seed=config.seed, progress=progress)
+    steps = functools.partial(progress_bar, desc="PI data", unit="step", enabled=progress)
+    data = collect_pi_data(config.n_plants, config.n_steps, seed=config.seed, progress=steps)
     observations = torch.tensor(data["observations"], dtype=torch.float32)
     actions = torch.tensor(data["actions"], dtype=torch.float32)
 

@@ -6,7 +6,8 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import torch
-from tqdm.auto import tqdm
+
+from regmpc.common.progress import progress_bar
 
 
 def member_indices(n_samples: int, n_members: int, bootstrap: bool, generator: torch.Generator | None) -> torch.Tensor:
@@ -31,7 +32,7 @@ def run_epochs(
     """
     n_members, n_samples = indices.shape
     last_epoch_loss = float("nan")
-    for _ in tqdm(range(epochs), desc=description, disable=not progress, leave=False):
+    for _ in progress_bar(range(epochs), desc=description, enabled=progress, leave=False):
         order = torch.argsort(torch.rand(n_members, n_samples, generator=generator), dim=1)
         shuffled = torch.gather(indices, 1, order)
         losses = []

@@ -6,7 +6,8 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import torch
-from tqdm.auto import tqdm
+
+from regmpc.common.progress import progress_bar
 
 ScoreFn = Callable[[torch.Tensor], torch.Tensor]
 """Action sequences (..., H, A) -> scores (...,); higher is better, non-finite is infeasible."""
@@ -35,7 +36,7 @@ def projected_adam(
     history = []
     actions = start.detach().clone().requires_grad_(True)
     optimizer = torch.optim.Adam([actions], lr=learning_rate)
-    bar = tqdm(range(iterations + 1), desc=progress, disable=progress is None, leave=False)
+    bar = progress_bar(range(iterations + 1), desc=progress, enabled=progress is not None, leave=False)
     with torch.enable_grad():
         for iteration in bar:
             last = iteration == iterations

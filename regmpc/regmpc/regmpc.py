@@ -19,6 +19,7 @@ from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedul
 
 from regmpc.common.archive import ARCHIVE_MARKER
 from regmpc.common.buffers import EpisodeReplayBuffer
+from regmpc.common.parts import accepted_keywords, unknown_keywords
 from regmpc.common.reporting import episode_row
 from regmpc.common.rewards import known_reward
 from regmpc.regmpc.legacy import LEGACY_NAMES, has_legacy_settings, translate_settings
@@ -123,7 +124,8 @@ class RegularizedMPC(AgentArchive, OffPolicyAlgorithm):  # type: ignore[misc]  #
     ) -> None:
         unknown = sorted(set(legacy_settings) - set(LEGACY_NAMES))
         if unknown:
-            raise TypeError(f"{type(self).__name__} got unexpected keyword argument(s) {', '.join(map(repr, unknown))}.")
+            accepted = [name for name in accepted_keywords(RegularizedMPC, ("self", "policy")) if name[0] != "_"]
+            raise TypeError(f"{type(self).__name__} got unexpected keyword argument(s) {unknown_keywords(unknown, accepted)}")
         is_policy = policy in self.policy_aliases if isinstance(policy, str) else isinstance(policy, type)
         if env is None and not is_policy:
             policy, env = "MlpPolicy", policy  # RegularizedMPC("HalfCheetah-v5") or RegularizedMPC(env)
