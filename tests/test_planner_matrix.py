@@ -3,10 +3,12 @@
 import gymnasium as gym
 import numpy as np
 import pytest
+import torch
 from stable_baselines3.common.monitor import Monitor
 
 from regmpc import PETS, RegularizedMPC
-from regmpc.planning import planner_names
+from regmpc.models import make_regularizer
+from regmpc.planning import make_planner, planner_names
 from tests.helpers import small_planner
 
 TASKS = [
@@ -86,3 +88,43 @@ def test_evaluate_policy_threads_the_extra_state_over_a_vec_env(planner, dynamic
     agent = RegularizedMPC(vec_env, planner=planner, dynamics=dynamics, **settings, seed=0)
     returns, lengths = evaluate_policy(agent, vec_env, n_eval_episodes=4, return_episode_rewards=True)
     assert len(returns) == 4 and all(length == 8 for length in lengths)
+
+
+BFLOAT16_DYNAMICS = {
+    "probabilistic": {},
+    "ensemble_ts_inf": dict(n_particles=2, propagation="ts_inf", dynamics_kwargs=dict(hidden_sizes=[16], ensemble_size=2)),
+    "ensemble_expectation": dict(dynamics_kwargs=dict(hidden_sizes=[16], ensemble_size=2)),
+    "recurrent": dict(dynamics="recurrent", dynamics_kwargs=dict(hidden_sizes=[16], window=4)),
+}
+
+
+@pytest.fixture(scope="module")
+def bfloat16_agents():
+    """One agent per kind of dynamics model, fitted, planning in bfloat16, and a Gaussian regulariser
+    fitted on its data (the agent's own regulariser is the DAE)."""
+    agents = {}
+    for name, settings in BFLOAT16_DYNAMICS.items():
+        env = Monitor(gym.make("Pendulum-v1", max_episode_steps=6))
+        agent = RegularizedMPC(env, **{**SMALL, **settings}, regularizer_kwargs=DAE, planning_dtype="bfloat16", seed=0)
+        agent.learn(12)
+        gaussian = make_regularizer("gaussian", 3, 1, None)
+        gaussian.fit(agent.replay_buffer.windows(1))
+        agents[name] = agent, gaussian
+    return agents
+
+
+@pytest.mark.parametrize("regularizer", ["dae", "gaussian", "none"])
+@pytest.mark.parametrize("planner", planner_names())
+@pytest.mark.parametrize("dynamics", list(BFLOAT16_DYNAMICS))
+def test_every_planner_regularizer_and_model_plans_in_bfloat16(bfloat16_agents, dynamics, planner, regularizer):
+    agent, gaussian = bfloat16_agents[dynamics]
+    policy = agent.policy
+    assert policy.planning_dtype.dtype == torch.bfloat16 and policy.planning_dtype.min_rows == 0
+    chosen = {"dae": policy.regularizer, "gaussian": gaussian, "none": None}[regularizer]
+    plan, info = policy.plan(
+        torch.zeros(2, 3), torch.zeros(2, 4, 1), regularizer=chosen, planner=make_planner(planner, small_planner(planner))
+    )
+    assert plan.shape == (2, 4, 1) and torch.isfinite(plan).all() and plan.abs().max() <= 1.0
+    assert torch.isfinite(info["imagined_return"]).all() and not info["failed"].any()
+    if regularizer != "none":
+        assert info["penalty"].dtype == torch.float32 and torch.isfinite(info["penalty"]).all()

@@ -9,6 +9,7 @@ import torch
 from torch import nn
 
 from regmpc.common.types import History, StepFn
+from regmpc.models.frozen import FLOAT32, Precision
 
 
 class TransitionSource(Protocol):
@@ -55,11 +56,18 @@ class Dynamics(nn.Module):
         return 0
 
     def planning_step(
-        self, history: History | None, n_particles: int, propagation: str, generator: torch.Generator | None = None
+        self,
+        history: History | None,
+        n_particles: int,
+        propagation: str,
+        generator: torch.Generator | None = None,
+        precision: Precision = FLOAT32,
     ):
         """The planning step from B start states (``history``: their recent past when
         :meth:`history_length` is positive, else None), ``n_particles`` rows per candidate;
-        ``generator`` draws whatever the step samples (None: torch's global generator).
+        ``generator`` draws whatever the step samples (None: torch's global generator); ``precision``
+        is what the model's hidden layers may compute in (states stay float32; a model may stay
+        float32 throughout).
 
         :return: an object with ``begin(n_candidates) -> StepFn`` (see :class:`StatelessStep`).
         """

@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+import functools
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import torch
 from torch import nn
 
+from regmpc.models.frozen import FLOAT32, FrozenMLP, PlanningCache, Precision
 from regmpc.models.mlp import PAPER_HIDDEN_SIZES, SWISH, BatchedMLP
-from regmpc.models.regularizer import WindowRegularizer
+from regmpc.models.regularizer import PlanningPenalty, WindowRegularizer
 from regmpc.models.training import member_indices, run_epochs
+
+Denoiser = Callable[[torch.Tensor], torch.Tensor]
 
 
 class DenoisingAutoencoder(WindowRegularizer):
@@ -42,17 +46,34 @@ class DenoisingAutoencoder(WindowRegularizer):
         self.noise_std = noise_std
         self.stop_gradient = stop_gradient
         self.net = BatchedMLP(self.window_dim, self.window_dim, hidden_sizes, 1, activation)
+        self._planning_copy = PlanningCache()
 
     def denoise(self, windows: torch.Tensor) -> torch.Tensor:
         """g(x) for standardised windows (..., window_dim)."""
         flat = windows.reshape(1, -1, self.window_dim)
         return self.net(flat).reshape(windows.shape)
 
-    def _window_penalty(self, windows: torch.Tensor) -> torch.Tensor:
-        denoised = self.denoise(windows)
+    def _window_penalty(
+        self, windows: torch.Tensor, denoise: Callable[[torch.Tensor], torch.Tensor] | None = None
+    ) -> torch.Tensor:
+        denoised = (denoise or self.denoise)(windows)
         if self.stop_gradient:
             denoised = denoised.detach()
         return ((denoised - windows) ** 2).sum(-1)
+
+    def planning_penalty(self, precision: Precision = FLOAT32) -> DenoisingAutoencoder | PlanningPenalty:
+        """The penalty on a frozen copy of the denoiser, hidden layers in ``precision`` (float32: the DAE itself)."""
+        if precision.dtype == torch.float32:
+            return self
+        network = self._planning_copy.get(self, lambda: self._frozen_denoiser(precision), precision)
+
+        def denoise(windows: torch.Tensor) -> torch.Tensor:
+            return network(windows.reshape(-1, self.window_dim)).reshape(windows.shape)
+
+        return PlanningPenalty(self, functools.partial(self._window_penalty, denoise=denoise))
+
+    def _frozen_denoiser(self, precision: Precision) -> FrozenMLP:
+        return FrozenMLP(list(self.net.weights), list(self.net.biases), self.net.activation, (self.window_dim,), precision)
 
     def _fit_normalized(
         self, windows: torch.Tensor, epochs: int, batch_size: int, learning_rate: float, progress: bool

@@ -10,13 +10,13 @@ import time
 from collections.abc import Sequence
 
 import torch
-import torch.nn.functional as F
 from torch import nn
 
 from regmpc.models.base import Dynamics, History, StatelessStep, StepFn, TransitionSource
+from regmpc.models.frozen import FLOAT32, FrozenMLP, PlanningCache, Precision
 from regmpc.models.mlp import PAPER_HIDDEN_SIZES, SWISH, BatchedMLP
 from regmpc.models.normalizer import Normalizer
-from regmpc.models.propagation import check_propagation, particle_step
+from regmpc.models.propagation import check_propagation, particle_step, soft_clamp
 from regmpc.models.training import member_indices, run_epochs, split_validation
 
 
@@ -57,16 +57,22 @@ class ProbabilisticDynamics(Dynamics):
         self.target_normalizer = Normalizer(self.out_dim)
         self.max_logvar = nn.Parameter(torch.full((1, 1, self.out_dim), 0.5))
         self.min_logvar = nn.Parameter(torch.full((1, 1, self.out_dim), -10.0))
+        self._planning_copy = PlanningCache()
 
     def planning_step(
-        self, history: History | None, n_particles: int, propagation: str, generator: torch.Generator | None = None
+        self,
+        history: History | None,
+        n_particles: int,
+        propagation: str,
+        generator: torch.Generator | None = None,
+        precision: Precision = FLOAT32,
     ) -> StatelessStep:
         """A single network (or the members' mean) plans on :meth:`mean_step`; an ensemble with
         particles on :func:`~regmpc.models.propagation.particle_step`. ``history`` is unused."""
         check_propagation(propagation, n_particles, self.ensemble_size)
         if self.ensemble_size == 1 and propagation == "expectation":
-            return StatelessStep(self.mean_step())
-        return StatelessStep(particle_step(self, propagation, n_particles, generator))
+            return StatelessStep(self.mean_step(precision))
+        return StatelessStep(particle_step(self, propagation, n_particles, generator, precision))
 
     def fit_buffer(
         self,
@@ -95,10 +101,7 @@ class ProbabilisticDynamics(Dynamics):
     def normalized_outputs(self, inputs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(E, N, O + A) raw inputs -> normalised-target mean and bounded log-variance, each (E, N, out)."""
         out = self.net(self.input_normalizer.normalize(inputs))
-        mean, logvar = out[..., : self.out_dim], out[..., self.out_dim :]
-        logvar = self.max_logvar - F.softplus(self.max_logvar - logvar)
-        logvar = self.min_logvar + F.softplus(logvar - self.min_logvar)
-        return mean, logvar
+        return out[..., : self.out_dim], soft_clamp(out[..., self.out_dim :], self.min_logvar, self.max_logvar)
 
     def forward(self, obs: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
         """Mean prediction in environment units.
@@ -120,51 +123,46 @@ class ProbabilisticDynamics(Dynamics):
         reward = change[..., self.obs_dim] if self.learn_reward else None
         return next_obs, reward
 
-    @torch.no_grad()
-    def mean_step(self) -> StepFn:
-        """The planner's step function: :meth:`forward`'s mean prediction, made cheaper for the hot loop.
+    def mean_step(self, precision: Precision = FLOAT32) -> StepFn:
+        """The planner's step function: :meth:`forward`'s mean prediction on :meth:`planning_network`."""
+        network, obs_dim, learn_reward = self.planning_network(precision), self.obs_dim, self.learn_reward
 
-        The normalisers are folded into the first and last layers (computed once here, detached
-        from the parameters), the first layer is split so observation and action need no
-        concatenation, the log-variance head is skipped, and a single network uses plain 2-D
-        matrix products. Rebuild it after every fit.
+        def step(obs: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
+            change = network(obs, action)
+            return obs + change[..., :obs_dim], change[..., obs_dim] if learn_reward else None
+
+        return step
+
+    def planning_network(self, precision: Precision = FLOAT32, spread: bool = False) -> FrozenMLP:
+        """The network made cheaper for the hot loop: ``(obs, action) -> change`` in environment units,
+        (N, .) or (E, N, .) rows, with ``spread`` also the log-variance (normalised space, unbounded).
+
+        The normalisers are folded into the first and last layers, the log-variance head is dropped
+        unless ``spread``, and the hidden layers run in ``precision`` (see :class:`FrozenMLP`). Built once
+        per change of the weights (a fit, a load) and cached.
         """
+        return self._planning_copy.get(self, lambda: self._folded_network(precision, spread), precision, spread)
+
+    @torch.no_grad()
+    def _folded_network(self, precision: Precision, spread: bool) -> FrozenMLP:
         weights = [w.detach() for w in self.net.weights]
         biases = [b.detach() for b in self.net.biases]
         in_mean, in_std = self.input_normalizer.mean, self.input_normalizer.std
         first = weights[0] / in_std[None, :, None]
         first_bias = biases[0] - (in_mean / in_std).view(1, 1, -1) @ weights[0]
-        last = weights[-1][..., : self.out_dim] * self.target_normalizer.std
-        last_bias = biases[-1][..., : self.out_dim] * self.target_normalizer.std + self.target_normalizer.mean
-        layers = [(w, b) for w, b in zip(weights[1:-1], biases[1:-1])]
-        if self.ensemble_size == 1:  # 2-D products are faster than batched ones of one member
-            first, first_bias, last, last_bias = first[0], first_bias[0], last[0], last_bias[0]
-            layers = [(w[0], b[0]) for w, b in layers]
-        obs_weight, act_weight = first[..., : self.obs_dim, :], first[..., self.obs_dim :, :]
-        activation = self.net.activation
-        obs_dim, learn_reward, ensemble_size = self.obs_dim, self.learn_reward, self.ensemble_size
-
-        if ensemble_size == 1:
-            # addmm adds the bias inside the product (one pass over the output instead of two).
-            def single_step(obs: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
-                hidden = activation(torch.addmm(first_bias, obs, obs_weight).addmm_(action, act_weight))
-                for weight, bias in layers:
-                    hidden = activation(torch.addmm(bias, hidden, weight))
-                change = torch.addmm(last_bias, hidden, last)
-                return obs + change[:, :obs_dim], change[:, obs_dim] if learn_reward else None
-
-            return single_step
-
-        def step(obs: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
-            if obs.dim() == 2:
-                obs, action = obs.expand(ensemble_size, -1, -1), action.expand(ensemble_size, -1, -1)
-            hidden = activation(torch.baddbmm(first_bias, obs, obs_weight).baddbmm_(action, act_weight))
-            for weight, bias in layers:
-                hidden = activation(torch.baddbmm(bias, hidden, weight))
-            change = torch.baddbmm(last_bias, hidden, last)
-            return obs + change[..., :obs_dim], change[..., obs_dim] if learn_reward else None
-
-        return step
+        out = self.out_dim
+        last = weights[-1][..., :out] * self.target_normalizer.std
+        last_bias = biases[-1][..., :out] * self.target_normalizer.std + self.target_normalizer.mean
+        if spread:
+            last = torch.cat([last, weights[-1][..., out:]], -1)
+            last_bias = torch.cat([last_bias, biases[-1][..., out:]], -1)
+        return FrozenMLP(
+            [first, *weights[1:-1], last],
+            [first_bias, *biases[1:-1], last_bias],
+            self.net.activation,
+            (self.obs_dim, self.act_dim),
+            precision,
+        )
 
     def flops_per_prediction(self) -> int:
         """Matrix-product FLOPs of one member predicting one transition."""

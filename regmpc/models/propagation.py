@@ -7,6 +7,9 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import torch
+import torch.nn.functional as F
+
+from regmpc.models.frozen import FLOAT32, Precision
 
 if TYPE_CHECKING:  # the model imports this module for its planning step
     from regmpc.models.dynamics import ProbabilisticDynamics
@@ -27,10 +30,21 @@ def check_propagation(propagation: str, n_particles: int, ensemble_size: int) ->
         )
 
 
+def soft_clamp(x: torch.Tensor, low: torch.Tensor, high: torch.Tensor) -> torch.Tensor:
+    """``x`` kept smoothly between ``low`` and ``high`` (PETS's bounds on the log-variance)."""
+    x = high - F.softplus(high - x)
+    return low + F.softplus(x - low)
+
+
 def particle_step(
-    model: ProbabilisticDynamics, propagation: str, n_particles: int, generator: torch.Generator | None = None
+    model: ProbabilisticDynamics,
+    propagation: str,
+    n_particles: int,
+    generator: torch.Generator | None = None,
+    precision: Precision = FLOAT32,
 ) -> Callable[[torch.Tensor, torch.Tensor], tuple[torch.Tensor, torch.Tensor | None]]:
-    """A step function over rows grouped by candidate, ``n_particles`` consecutive rows each.
+    """A step function over rows grouped by candidate, ``n_particles`` consecutive rows each, on the
+    model's folded planning network (hidden layers in ``precision``).
 
     - "ts_inf": particle p of every candidate always uses member ``p % E`` (TS-infinity);
       next states are sampled from that member's Gaussian.
@@ -38,20 +52,22 @@ def particle_step(
     - "expectation": every row moves to the mean of the members' mean predictions (no sampling).
     """
     check_propagation(propagation, n_particles, model.ensemble_size)
-    members, obs_dim = model.ensemble_size, model.obs_dim
+    members, obs_dim, out_dim = model.ensemble_size, model.obs_dim, model.out_dim
+    network = model.planning_network(precision, spread=propagation != "expectation")
+    target_std = model.target_normalizer.std
+    min_logvar, max_logvar = model.min_logvar.detach(), model.max_logvar.detach()
 
     def sampled_change(obs: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """(E, K, .) rows, one block per member -> sampled changes (E, K, out) in env units."""
-        mean, logvar = model.normalized_outputs(torch.cat([obs, action], -1))
-        return model.target_normalizer.denormalize(
-            mean + torch.exp(0.5 * logvar) * torch.randn(mean.shape, dtype=mean.dtype, device=mean.device, generator=generator)
-        )
+        out = network(obs, action)
+        mean, logvar = out[..., :out_dim], soft_clamp(out[..., out_dim:], min_logvar, max_logvar)
+        noise = torch.randn(mean.shape, dtype=mean.dtype, device=mean.device, generator=generator)
+        return mean + torch.exp(0.5 * logvar) * target_std * noise
 
     def step(obs: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | None]:
         rows = obs.shape[0]
         if propagation == "expectation":
-            mean, _ = model.normalized_outputs(torch.cat([obs, action], -1).expand(members, -1, -1))
-            change = model.target_normalizer.denormalize(mean).mean(0)
+            change = network(obs, action).mean(0)
         else:
             order = None
             if propagation == "ts1":

@@ -10,6 +10,7 @@ import torch
 from torch import nn
 
 from regmpc.models.base import Dynamics, History, StepFn, TransitionSource
+from regmpc.models.frozen import FLOAT32, Precision
 from regmpc.models.training import member_indices, run_epochs, split_validation
 
 SCALINGS = ("derivative", "standard")
@@ -104,9 +105,15 @@ class RecurrentDynamics(Dynamics):
         return max(1, self.window - horizon)
 
     def planning_step(
-        self, history: History | None, n_particles: int, propagation: str, generator: torch.Generator | None = None
+        self,
+        history: History | None,
+        n_particles: int,
+        propagation: str,
+        generator: torch.Generator | None = None,
+        precision: Precision = FLOAT32,
     ) -> RecurrentPlanningStep:
-        """Every rollout starts from each start state's LSTM state after ``history`` (None: a fresh state)."""
+        """Every rollout starts from each start state's LSTM state after ``history`` (None: a fresh
+        state). It plans in float32 whatever ``precision`` says: bfloat16 is not implemented for the LSTM."""
         if n_particles != 1 or propagation != "expectation":
             raise ValueError("dynamics='recurrent' is a single network: use n_particles=1 and propagation='expectation'.")
         if history is None:

@@ -3,9 +3,12 @@ standardised with statistics of the replay data, scored by a density model's pen
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import torch
 from torch import nn
 
+from regmpc.models.frozen import FLOAT32, Precision
 from regmpc.models.normalizer import Normalizer
 
 
@@ -66,13 +69,28 @@ class WindowRegularizer(nn.Module):
             counts with the weight of its last step.
         :return: (...,) penalty; zero when T < w.
         """
+        return self.summed_penalty(obs_seq, act_seq, mask, self._window_penalty)
+
+    def planning_penalty(self, precision: Precision = FLOAT32) -> WindowRegularizer | PlanningPenalty:
+        """What planning rollouts score with: a learned regulariser's network with its hidden layers
+        in ``precision``; a closed-form one (and float32) is the regulariser itself."""
+        return self
+
+    def summed_penalty(
+        self,
+        obs_seq: torch.Tensor,
+        act_seq: torch.Tensor,
+        mask: torch.Tensor | None,
+        window_penalty: Callable[[torch.Tensor], torch.Tensor],
+    ) -> torch.Tensor:
+        """:meth:`penalty` with the windows scored by ``window_penalty``."""
         pairs = self.normalizer.normalize(torch.cat([obs_seq, act_seq], dim=-1))
         steps = pairs.shape[-2]
         if steps < self.window:
             return pairs.new_zeros(pairs.shape[:-2])
         # unfold gives (..., T - w + 1, D, w); pairs must be concatenated in time order.
         windows = pairs.unfold(-2, self.window, 1).transpose(-1, -2).reshape(*pairs.shape[:-2], -1, self.window_dim)
-        per_window = self._window_penalty(windows)
+        per_window = window_penalty(windows)
         if mask is not None:
             per_window = per_window * mask[..., self.window - 1 :]
         return per_window.sum(-1)
@@ -85,3 +103,13 @@ class WindowRegularizer(nn.Module):
     def _window_penalty(self, windows: torch.Tensor) -> torch.Tensor:
         """(..., W, window_dim) standardised windows -> (..., W) penalties."""
         raise NotImplementedError
+
+
+class PlanningPenalty:
+    """A regulariser's penalty with its windows scored by a planning copy of its network."""
+
+    def __init__(self, regularizer: WindowRegularizer, window_penalty: Callable[[torch.Tensor], torch.Tensor]) -> None:
+        self.regularizer, self.window_penalty = regularizer, window_penalty
+
+    def penalty(self, obs_seq: torch.Tensor, act_seq: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
+        return self.regularizer.summed_penalty(obs_seq, act_seq, mask, self.window_penalty)

@@ -16,6 +16,7 @@ from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from regmpc.common.buffers import EpisodeReplayBuffer
 from regmpc.common.types import History, RewardFn, TerminationFn
 from regmpc.models import Dynamics, WindowRegularizer, make_dynamics, make_regularizer
+from regmpc.models.frozen import resolve_planning_dtype
 from regmpc.planning import Objective, Planner, TrajectoryObjective, make_planner
 from regmpc.planning.objective import ParticleObjective
 from regmpc.regmpc.plan_state import PlanState, PlanStateLayout
@@ -35,6 +36,7 @@ class MPCSettings:
     dynamics_kwargs: dict[str, Any] | None
     n_particles: int
     propagation: str
+    planning_dtype: str = "auto"
     reward_fn: RewardFn | None = field(default=None, compare=False)
     termination_fn: TerminationFn | None = field(default=None, compare=False)
 
@@ -43,6 +45,7 @@ class MPCSettings:
             raise ValueError(f"horizon must be at least 1, got {self.horizon}.")
         if not np.isfinite(self.reg_weight) or self.reg_weight < 0:
             raise ValueError(f"reg_weight must be a finite number >= 0, got {self.reg_weight}.")
+        resolve_planning_dtype(self.planning_dtype, "cpu")
 
     @classmethod
     def names(cls) -> tuple[str, ...]:
@@ -90,6 +93,7 @@ class MPCPolicy(BasePolicy):
         self.state_layout = PlanStateLayout(
             settings.horizon, self.obs_dim, self.act_dim, self.planner.n_kept, self.dynamics.history_length(settings.horizon)
         )
+        self.planning_dtype = resolve_planning_dtype(settings.planning_dtype, self.action_low.device)
         self.last_plan_info: dict[str, Any] = {}
         self.planning_seed: int | None = None
         self.generator: torch.Generator | None = None
@@ -130,13 +134,16 @@ class MPCPolicy(BasePolicy):
         settings = self.settings
         if history is None:
             history = self._empty_history(start_obs.shape[0])
-        step = self.dynamics.planning_step(history, settings.n_particles, settings.propagation, self.generator)
+        step = self.dynamics.planning_step(
+            history, settings.n_particles, settings.propagation, self.generator, self.planning_dtype
+        )
+        regularizer = self.regularizer if regularizer is _OWN else regularizer
         objective = TrajectoryObjective(
             start_obs,
             step,
             settings.reward_fn,
             settings.termination_fn,
-            self.regularizer if regularizer is _OWN else regularizer,
+            None if regularizer is None else regularizer.planning_penalty(self.planning_dtype),
             settings.reg_weight if reg_weight is None else reg_weight,
             self.env_action,
         )

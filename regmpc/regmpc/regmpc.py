@@ -62,6 +62,10 @@ class RegularizedMPC(AgentArchive, OffPolicyAlgorithm):  # type: ignore[misc]  #
     :param n_particles: particles per candidate for an ensemble (PETS: 20).
     :param propagation: "expectation" (the members' mean; a single model's mean), "ts_inf" (each
         particle keeps one member for the whole horizon) or "ts1" (members reshuffled every step).
+    :param planning_dtype: what the planning rollouts' networks compute in: "auto" (bfloat16 on a CPU
+        with AMX or AVX512-BF16 and on a CUDA device with bfloat16, else float32), "float32" or
+        "bfloat16". Only the hidden layers change: states, rewards, penalties and the planner's
+        statistics stay float32, and training is always float32. The recurrent model plans in float32.
     :param model_epochs: passes over all data after every episode ("Epochs": 100-1000 in the paper).
     :param learning_rate: Adam learning rate of the dynamics model and the regulariser.
     :param batch_size: minibatch size of that training.
@@ -103,6 +107,7 @@ class RegularizedMPC(AgentArchive, OffPolicyAlgorithm):  # type: ignore[misc]  #
         dynamics_kwargs: dict[str, Any] | None = None,
         n_particles: int = 1,
         propagation: str = "expectation",
+        planning_dtype: str = "auto",
         model_epochs: int = 100,
         learning_rate: float | Schedule = 1e-3,
         batch_size: int = 256,
@@ -157,7 +162,7 @@ class RegularizedMPC(AgentArchive, OffPolicyAlgorithm):  # type: ignore[misc]  #
         self.planner, self.planner_kwargs, self.horizon = planner, planner_kwargs, horizon
         self.regularizer, self.reg_weight, self.regularizer_kwargs = regularizer, reg_weight, regularizer_kwargs
         self.dynamics, self.dynamics_kwargs = dynamics, dynamics_kwargs
-        self.n_particles, self.propagation = n_particles, propagation
+        self.n_particles, self.propagation, self.planning_dtype = n_particles, propagation, planning_dtype
         self.model_epochs, self.regularizer_epochs, self.model_val_fraction = (
             model_epochs,
             regularizer_epochs,

@@ -48,6 +48,7 @@ SETTINGS = (
     "dynamics_kwargs",
     "n_particles",
     "propagation",
+    "planning_dtype",
     "model_epochs",
     "learning_rate",
     "batch_size",
@@ -68,6 +69,8 @@ PROGRESS = (
     "learning_starts",
 )
 FUNCTIONS = ("reward_fn", "termination_fn")
+# An agent saved before a setting existed keeps planning as it did when it was saved.
+BEFORE_0_3 = {"planning_dtype": "float32"}
 
 
 def write_agent(agent: Any, path: str | pathlib.Path) -> pathlib.Path:
@@ -176,6 +179,7 @@ def read_agent(
     progress = from_json(data["progress"])
     observation_space, action_space = box_from_json(data["spaces"]["observation"]), box_from_json(data["spaces"]["action"])
     settings.setdefault("learning_starts", progress.pop("learning_starts"))
+    settings = {**BEFORE_0_3, **settings}
     agent = cls(env=env, device=device, _init_setup_model=False, **settings)
     if agent.env is None:
         agent.observation_space, agent.action_space, agent.n_envs = observation_space, action_space, data["n_envs"]
@@ -296,5 +300,5 @@ class AgentArchive:
         # 0.1 referred to this policy (and to rewards) by module paths that have moved.
         custom_objects = {**moved_objects(path), "policy_class": cls.policy_aliases["MPCPolicy"], **(custom_objects or {})}
         return super().load(  # type: ignore[misc]
-            path, env, device, custom_objects, print_system_info, force_reset, _load_overrides=kwargs
+            path, env, device, custom_objects, print_system_info, force_reset, _load_overrides={**BEFORE_0_3, **kwargs}
         )
