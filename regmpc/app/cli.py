@@ -163,6 +163,20 @@ def command_train(args: argparse.Namespace) -> None:
         print(f"saved {saved}")
 
 
+def command_bench(args: argparse.Namespace) -> None:
+    if args.stage == "report":
+        from regmpc.app.bench_report import report
+
+        report(args.out, args.curve_episodes)
+        return
+    from regmpc.app.bench_run import run_campaign
+
+    statuses = run_campaign(args.grid, args.out, args.workers, args.address, args.cpus_per_run)
+    failed = [status["run_id"] for status in statuses if status["status"] != "done"]
+    if failed:
+        raise ValueError(f"{len(failed)} run(s) failed twice: {', '.join(failed)}; the errors are in {args.out}/failures/.")
+
+
 def command_evaluate(args: argparse.Namespace) -> None:
     from regmpc.app.zoo import require_extra
     from regmpc.common.archive import atomic_destination
@@ -341,6 +355,23 @@ def build_parser() -> argparse.ArgumentParser:
     reactor.add_argument("--output", default="reactor_output")
     reactor.add_argument("--no-progress", action="store_true")
     reactor.set_defaults(run=command_reactor)
+
+    bench = commands.add_parser(
+        "bench", help="benchmark campaigns: a resumable grid of (task, agent, seed) runs, and its report"
+    )
+    stages = bench.add_subparsers(dest="stage", required=True)
+    campaign = stages.add_parser("run", help="every run of GRID not yet complete in --out (a stopped campaign resumes)")
+    campaign.add_argument("grid", help="grid YAML, e.g. benchmarks/grids/smoke.yml")
+    campaign.add_argument(
+        "--out", required=True, help="campaign folder: one folder per run (shared by all nodes on a cluster)"
+    )
+    campaign.add_argument("--workers", type=int, default=1, help="runs at once on a local Ray (1: in this process, no Ray)")
+    campaign.add_argument("--address", help="join this Ray cluster (e.g. auto or ray://host:10001) instead")
+    campaign.add_argument("--cpus-per-run", type=int, default=1, help="CPUs (torch threads) per run")
+    summary = stages.add_parser("report", help="learning curves (PNG) and a table with rliable intervals of a campaign")
+    summary.add_argument("out", help="the campaign folder of `bench run`")
+    summary.add_argument("--curve-episodes", type=int, help="draw only the first episodes of each curve")
+    bench.set_defaults(run=command_bench)
 
     demo = commands.add_parser("demo", help="the main job on its embedded default (under 10 minutes on 2 cores)")
     demo.add_argument("--output", default="demo_output", help="folder for the agent, figures and summary")

@@ -177,6 +177,8 @@ class RegularizedMPC(AgentArchive, OffPolicyAlgorithm):  # type: ignore[misc]  #
         self.n_model_fits = 0
         self.last_fit_metrics: dict[str, float] = {}
         self.episode_history: list[dict[str, float]] = []  # one row per finished training episode
+        # Seconds spent planning and fitting since this object was made (or loaded); what a benchmark splits a run into.
+        self.seconds_spent = {"planning": 0.0, "model_fit": 0.0, "regularizer_fit": 0.0}
         self.env_id: str | None = None
         self.reward_origin: dict[str, Any] = {}  # where the reward functions came from (what save stores)
         self._plan_state: tuple[np.ndarray, ...] | None = None
@@ -368,6 +370,8 @@ class RegularizedMPC(AgentArchive, OffPolicyAlgorithm):  # type: ignore[misc]  #
         self.policy.set_training_mode(False)
         self.n_model_fits += 1
         self.last_fit_metrics = metrics
+        self.seconds_spent["model_fit"] += metrics.get("model_seconds", 0.0)
+        self.seconds_spent["regularizer_fit"] += metrics.get("regularizer_seconds", 0.0)
         self.logger.record("train/n_fits", self.n_model_fits)
         self.logger.record("train/transitions", self.replay_buffer.size() * self.n_envs)
         for key, value in metrics.items():
@@ -387,6 +391,7 @@ class RegularizedMPC(AgentArchive, OffPolicyAlgorithm):  # type: ignore[misc]  #
                 deterministic=False,
             )
             info = self.policy.last_plan_info
+            self.seconds_spent["planning"] += info["plan_seconds"]
             self._ensure_episode_log(n_envs)
             for env_index, log in enumerate(self._episode_log):
                 log["imagined_return"].append(float(info["imagined_return"][env_index]))

@@ -1,0 +1,133 @@
+"""The report of a benchmark campaign: learning curves (PNG, one panel per task) and a markdown table
+with interquartile means and stratified-bootstrap confidence intervals over seeds, from rliable.
+
+Returns are compared per task (no normalisation across tasks), so each table row is one agent on
+one task, its seeds the runs. Runs the grid asked for but the folder lacks are listed as missing.
+"""
+
+from __future__ import annotations
+
+import json
+import pathlib
+from typing import Any
+
+import numpy as np
+
+from regmpc.app.bench_grid import RunSpec, load_grid
+from regmpc.app.bench_run import RESULT
+from regmpc.common.archive import atomic_destination
+
+BOOTSTRAP_REPS = 2000
+
+
+def read_runs(out: pathlib.Path) -> dict[tuple[str, str], list[dict[str, Any]]]:
+    """Complete runs in ``out`` grouped by (task, agent): each its settings, training returns,
+    evaluation returns and timing."""
+    groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for result in sorted(out.glob(f"*/*/seed*/{RESULT}")):
+        folder = result.parent
+        settings = json.loads((folder / "settings.json").read_text())
+        run = {
+            "seed": settings["seed"],
+            "train": json.loads(result.read_text())["train_returns"],
+            "eval": json.loads((folder / "evaluation.json").read_text())["returns"],
+            "timing": json.loads((folder / "timing.json").read_text()),
+            "timesteps": settings["timesteps"],
+        }
+        groups.setdefault((settings["task"], settings["agent"]), []).append(run)
+    return groups
+
+
+def interval(scores: np.ndarray) -> tuple[float, float, float]:
+    """IQM of ``scores`` (one per seed) and its 95% stratified-bootstrap interval (rliable)."""
+    from rliable import library, metrics
+
+    if len(scores) == 1:  # one seed: no spread to resample
+        return float(scores[0]), float("nan"), float("nan")
+    point, bands = library.get_interval_estimates(
+        {"run": scores.reshape(-1, 1)}, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=BOOTSTRAP_REPS
+    )
+    return float(point["run"][0]), float(bands["run"][0, 0]), float(bands["run"][1, 0])
+
+
+def curve_band(returns: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mean over seeds per episode of ``returns`` (seeds, episodes) and its 95% bootstrap band (rliable)."""
+    from rliable import library, metrics
+
+    mean = returns.mean(0)
+    if len(returns) == 1:
+        return mean, mean, mean
+
+    def per_episode(x: np.ndarray) -> np.ndarray:
+        return np.array([metrics.aggregate_mean(x[:, :, episode]) for episode in range(x.shape[-1])])
+
+    _, bands = library.get_interval_estimates({"run": returns[:, None, :]}, per_episode, reps=BOOTSTRAP_REPS)
+    return mean, bands["run"][0], bands["run"][1]
+
+
+def _cell(value: tuple[float, float, float]) -> str:
+    point, low, high = value
+    return f"{point:.0f}" if np.isnan(low) else f"{point:.0f} [{low:.0f}, {high:.0f}]"
+
+
+def report(out: str | pathlib.Path, curves_episodes: int | None = None) -> pathlib.Path:
+    """Write ``report.md`` and ``curves.png`` into the campaign folder ``out``; return the markdown's path."""
+    from regmpc.common.figures import new_figure, save_figure
+
+    out = pathlib.Path(out)
+    if not out.is_dir():
+        raise ValueError(f"No campaign folder {out}.")
+    groups = read_runs(out)
+    expected: list[RunSpec] = load_grid(out / "grid.yml") if (out / "grid.yml").is_file() else []
+    done = {(task, agent, run["seed"]) for (task, agent), runs in groups.items() for run in runs}
+    missing = [spec for spec in expected if (spec.task, spec.agent, spec.seed) not in done]
+    failed = sorted(path.stem.replace("__", "/") for path in (out / "failures").glob("*.json"))
+    lines = [
+        f"Campaign {out}: {len(done)} complete runs" + (f" of {len(expected)} in its grid" if expected else "") + ".",
+        "",
+        "IQM over seeds with 95% stratified-bootstrap intervals (rliable); one seed: its value alone.",
+        "'eps 1-10' is the mean training return of the first 10 episodes, 'eps 8-10' of episodes 8 to 10,",
+        "'final' the mean return of the final agent's deterministic evaluation episodes.",
+        "",
+        "| task | agent | seeds | episodes | eps 1-10 | eps 8-10 | final | minutes per run |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    tasks = sorted({task for task, _ in groups})
+    figure, axes = new_figure(1, max(len(tasks), 1), size=(5.0 * max(len(tasks), 1), 3.8))
+    axes = np.atleast_1d(axes).ravel()
+    for column, task in enumerate(tasks):
+        axis = axes[column]
+        for (group_task, agent), runs in sorted(groups.items()):
+            if group_task != task:
+                continue
+            episodes = min(len(run["train"]) for run in runs)
+            train = np.array([run["train"][:episodes] for run in runs])
+            first = np.array([np.mean(run["train"][:10]) for run in runs])
+            late = np.array([np.mean(run["train"][7:10]) if len(run["train"]) >= 10 else np.nan for run in runs])
+            final = np.array([np.mean(run["eval"]) for run in runs])
+            minutes = np.mean([run["timing"]["total_s"] for run in runs]) / 60
+            late_cell = _cell(interval(late)) if np.isfinite(late).all() else "-"
+            lines.append(
+                f"| {task} | {agent} | {len(runs)} | {episodes} | {_cell(interval(first))} | {late_cell} | "
+                f"{_cell(interval(final))} | {minutes:.1f} |"
+            )
+            shown = train[:, :curves_episodes] if curves_episodes else train
+            mean, low, high = curve_band(shown)
+            x = np.arange(1, shown.shape[1] + 1)
+            (line,) = axis.plot(x, mean, label=f"{agent} (n={len(runs)})")
+            axis.fill_between(x, low, high, color=line.get_color(), alpha=0.2)
+        axis.set_title(task)
+        axis.set_xlabel("training episode")
+        axis.set_ylabel("return")
+        axis.legend(fontsize=7)
+    if missing or failed:
+        lines += ["", f"Missing ({len(missing)}): " + (", ".join(spec.run_id for spec in missing) or "none") + "."]
+        lines += [f"Failed twice in the last run of the campaign: {', '.join(failed)}."] if failed else []
+    figure.suptitle("training return per episode: mean over seeds, 95% bootstrap band", fontsize=10)
+    save_figure(figure, out / "curves.png")
+    markdown = out / "report.md"
+    with atomic_destination(markdown) as temporary:
+        temporary.write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    print(f"\nwrote {markdown} and {out / 'curves.png'}")
+    return markdown

@@ -1,0 +1,258 @@
+"""Running a benchmark grid: one result folder per run; a complete run is skipped, so a stopped
+campaign resumes where it stopped; a failed run is retried once, then reported.
+
+A run's folder holds ``settings.json`` (the run, its settings, versions and machine), SB3's
+``monitor.csv`` of the training episodes, ``episodes.csv`` (return and length per training episode),
+``evaluation.json`` (deterministic episodes of the final agent), ``timing.json`` (seconds of the
+whole run split into planning, model fitting, regulariser fitting, environment steps and the
+rest) and, written last, ``result.json``: a folder with it is complete.
+"""
+
+from __future__ import annotations
+
+import copy
+import datetime
+import json
+import os
+import pathlib
+import platform
+import shutil
+import time
+import traceback
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+
+from regmpc.app.bench_grid import RunSpec, load_grid
+from regmpc.common.archive import atomic_destination
+
+RESULT = "result.json"
+
+
+class TimedEnv(gym.Wrapper):
+    """Adds up the seconds spent in the wrapped environment's ``step`` and ``reset``."""
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self.seconds = 0.0
+
+    def step(self, action: Any) -> Any:
+        started = time.perf_counter()
+        try:
+            return self.env.step(action)
+        finally:
+            self.seconds += time.perf_counter() - started
+
+    def reset(self, **kwargs: Any) -> Any:
+        started = time.perf_counter()
+        try:
+            return self.env.reset(**kwargs)
+        finally:
+            self.seconds += time.perf_counter() - started
+
+
+class EpisodePrinter(BaseCallback):
+    """A line per finished training episode: the run, the episode, its return and the time so far."""
+
+    def __init__(self, run_id: str) -> None:
+        super().__init__()
+        self.run_id, self.started, self.episodes = run_id, time.perf_counter(), 0
+
+    def _on_step(self) -> bool:
+        for info in self.locals.get("infos", []):
+            if "episode" in info:
+                self.episodes += 1
+                elapsed = time.perf_counter() - self.started
+                print(
+                    f"  {self.run_id} episode {self.episodes}: return {info['episode']['r']:.1f} ({elapsed:.0f} s)", flush=True
+                )
+        return True
+
+
+def write_json(path: pathlib.Path, value: Any) -> None:
+    with atomic_destination(path) as temporary:
+        temporary.write_text(json.dumps(value, indent=1, default=float))
+
+
+def is_complete(out: pathlib.Path, spec: RunSpec) -> bool:
+    return (out / spec.run_id / RESULT).is_file()
+
+
+def action_noise(noise_type: str, noise_std: float, n_actions: int) -> Any:
+    """The zoo's ``noise_type`` / ``noise_std`` as SB3's action noise."""
+    from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
+
+    kinds = {"normal": NormalActionNoise, "ornstein-uhlenbeck": OrnsteinUhlenbeckActionNoise}
+    if noise_type not in kinds:
+        raise ValueError(f"noise_type must be one of {', '.join(kinds)}, got {noise_type!r}.")
+    return kinds[noise_type](np.zeros(n_actions), noise_std * np.ones(n_actions))
+
+
+def make_agent(spec: RunSpec, env: gym.Env) -> Any:
+    """The run's agent: a regmpc algorithm of the zoo bridge, or SB3's SAC, TD3 or DDPG."""
+    import stable_baselines3
+
+    from regmpc.app.zoo import zoo_algorithms
+
+    settings = copy.deepcopy(spec.settings)  # SB3 writes into policy_kwargs; YAML anchors share dicts between agents
+    noise_type, noise_std = settings.pop("noise_type", None), settings.pop("noise_std", 0.1)
+    if noise_type is not None:
+        assert isinstance(env.action_space, gym.spaces.Box)
+        settings["action_noise"] = action_noise(noise_type, noise_std, int(np.prod(env.action_space.shape)))
+    algorithms = zoo_algorithms()
+    if spec.algo in algorithms:
+        cls, planner = algorithms[spec.algo]
+        settings.setdefault("planner", planner)
+    else:
+        cls = getattr(stable_baselines3, spec.algo.upper())
+    return cls("MlpPolicy", env, seed=spec.seed, verbose=0, **settings)
+
+
+def versions() -> dict[str, str]:
+    from importlib import metadata
+
+    names = ("regmpc", "torch", "stable-baselines3", "gymnasium", "mujoco", "numpy")
+    return {"python": platform.python_version(), **{name: metadata.version(name) for name in names}}
+
+
+def execute(spec: RunSpec, out: pathlib.Path, threads: int) -> dict[str, Any]:
+    """Train, evaluate and record one run into ``out / spec.run_id``; return its result."""
+    import torch
+
+    from regmpc.common.evaluation import evaluate
+
+    torch.set_num_threads(threads)
+    folder = out / spec.run_id
+    if folder.exists():
+        shutil.rmtree(folder)  # what an interrupted attempt left
+    folder.mkdir(parents=True)
+    write_json(
+        folder / "settings.json",
+        {
+            "task": spec.task,
+            "agent": spec.agent,
+            "algo": spec.algo,
+            "seed": spec.seed,
+            "timesteps": spec.timesteps,
+            "eval_episodes": spec.eval_episodes,
+            "settings": spec.settings,
+            "env_kwargs": spec.env_kwargs,
+            "versions": versions(),
+            "machine": {"processor": platform.processor() or platform.machine(), "cpus": os.cpu_count(), "threads": threads},
+        },
+    )
+    from stable_baselines3.common.monitor import Monitor
+
+    timed = TimedEnv(gym.make(spec.task, **spec.env_kwargs))
+    env = Monitor(timed, str(folder / "monitor.csv"))
+    agent = make_agent(spec, env)
+    started = time.perf_counter()
+    agent.learn(spec.timesteps, callback=EpisodePrinter(spec.run_id))
+    total = time.perf_counter() - started
+    returns, lengths = env.get_episode_rewards(), env.get_episode_lengths()
+    rows = ["episode,return,length", *(f"{i + 1},{r:.6g},{n}" for i, (r, n) in enumerate(zip(returns, lengths)))]
+    with atomic_destination(folder / "episodes.csv") as temporary:
+        temporary.write_text("\n".join(rows) + "\n")
+    spent = {f"{key}_s": value for key, value in getattr(agent, "seconds_spent", {}).items()}
+    timing = {"total_s": total, "env_s": timed.seconds, **spent}
+    timing["other_s"] = total - sum(value for key, value in timing.items() if key != "total_s")
+    write_json(folder / "timing.json", timing)
+    if hasattr(agent, "episode_history"):
+        write_json(folder / "episode_history.json", agent.episode_history)
+    env.close()
+    started = time.perf_counter()
+    evaluation = evaluate(
+        agent, gym.make(spec.task, **spec.env_kwargs), spec.eval_episodes, seed=10_000 + spec.seed, progress=False
+    )
+    write_json(
+        folder / "evaluation.json",
+        {"returns": evaluation, "seed": 10_000 + spec.seed, "seconds": time.perf_counter() - started},
+    )
+    result = {
+        "run_id": spec.run_id,
+        "episodes": len(returns),
+        "train_returns": returns,
+        "eval_mean": float(np.mean(evaluation)),
+        "timing": timing,
+        "finished": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+    }
+    write_json(folder / RESULT, result)
+    return result
+
+
+def execute_with_retry(spec: RunSpec, out: pathlib.Path, threads: int) -> dict[str, Any]:
+    """:func:`execute`, once more if it raises; a second failure is returned (and kept in
+    ``<out>/failures/``), not raised, so one broken run never stops a campaign."""
+    errors = []
+    for attempt in (1, 2):
+        try:
+            return {"status": "done", **execute(spec, out, threads)}
+        except Exception:
+            errors.append(traceback.format_exc())
+            print(f"  {spec.run_id} failed (attempt {attempt} of 2): {errors[-1].strip().splitlines()[-1]}", flush=True)
+    failure = {"run_id": spec.run_id, "status": "failed", "errors": errors}
+    write_json(out / "failures" / f"{spec.run_id.replace('/', '__')}.json", failure)
+    return failure
+
+
+def run_campaign(
+    grid: str | pathlib.Path, out: str | pathlib.Path, workers: int = 1, address: str | None = None, cpus_per_run: int = 1
+) -> list[dict[str, Any]]:
+    """Every run of ``grid`` not yet complete in ``out``: in this process one after another
+    (``workers=1``, no ``address``), else as Ray tasks of ``cpus_per_run`` CPUs each on a local Ray
+    of ``workers * cpus_per_run`` CPUs or on the cluster at ``address``.
+
+    :return: the status of every run this call attempted.
+    """
+    if workers < 1 or cpus_per_run < 1:
+        raise ValueError(f"--workers and --cpus-per-run must be at least 1, got {workers} and {cpus_per_run}.")
+    runs, out = load_grid(grid), pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    with atomic_destination(out / "grid.yml") as temporary:  # the report lists what the grid asked for
+        temporary.write_text(pathlib.Path(grid).read_text())
+    pending = [spec for spec in runs if not is_complete(out, spec)]
+    print(f"{grid}: {len(runs)} runs, {len(runs) - len(pending)} complete in {out}, {len(pending)} to run", flush=True)
+    shutil.rmtree(out / "failures", ignore_errors=True)  # this call retries them
+    if workers == 1 and address is None:
+        return [
+            _announce(index, len(pending), execute_with_retry(spec, out, cpus_per_run)) for index, spec in enumerate(pending)
+        ]
+    return _run_on_ray(pending, out, workers, address, cpus_per_run, _announce)
+
+
+def _announce(index: int, total: int, status: dict[str, Any]) -> dict[str, Any]:
+    said = f"final evaluation {status['eval_mean']:.1f}" if status["status"] == "done" else "FAILED twice (see failures/)"
+    print(f"[{index + 1}/{total}] {status['run_id']}: {said}", flush=True)
+    return status
+
+
+def _run_on_ray(
+    pending: list[RunSpec],
+    out: pathlib.Path,
+    workers: int,
+    address: str | None,
+    cpus_per_run: int,
+    announce: Callable[[int, int, dict[str, Any]], dict[str, Any]],
+) -> list[dict[str, Any]]:
+    from regmpc.app.zoo import require_extra
+
+    require_extra("ray", "bench", "regmpc bench run --workers/--address")
+    import ray
+
+    if address is not None:
+        ray.init(address=address)
+    else:
+        ray.init(num_cpus=workers * cpus_per_run, include_dashboard=False, log_to_driver=True)
+    try:
+        task = ray.remote(num_cpus=cpus_per_run, max_retries=0)(execute_with_retry)
+        waiting = [task.remote(spec, out.resolve(), cpus_per_run) for spec in pending]
+        statuses: list[dict[str, Any]] = []
+        while waiting:
+            finished, waiting = ray.wait(waiting, num_returns=1)
+            statuses.append(announce(len(statuses), len(pending), ray.get(finished[0])))
+        return statuses
+    finally:
+        ray.shutdown()
