@@ -1,0 +1,131 @@
+"""regmpc bench: the smoke grid runs, a second call runs only what is missing, a broken run is
+retried once and reported, and the report draws and tabulates what is there."""
+
+import json
+import pathlib
+import shutil
+
+import pytest
+
+from regmpc.app.bench_grid import load_grid
+from regmpc.app.cli import main
+
+SMOKE = pathlib.Path(__file__).parent.parent / "benchmarks" / "grids" / "smoke.yml"
+
+
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory):
+    out = tmp_path_factory.mktemp("campaign")
+    assert main(["bench", "run", str(SMOKE), "--out", str(out)]) == 0
+    return out
+
+
+def results(out: pathlib.Path) -> dict[str, float]:
+    return {str(path.parent.relative_to(out)): path.stat().st_mtime_ns for path in out.glob("*/*/seed*/result.json")}
+
+
+def test_the_smoke_grid_gives_every_agent_kind_a_complete_result_folder(campaign):
+    agents = {"cem_dae", "adam", "pets", "sac", "td3", "ddpg"}
+    assert set(results(campaign)) == {f"Pendulum-v1/{agent}/seed0" for agent in agents}
+    folder = campaign / "Pendulum-v1" / "cem_dae" / "seed0"
+    timing = json.loads((folder / "timing.json").read_text())
+    assert timing["planning_s"] > 0 and timing["model_fit_s"] > 0 and timing["env_s"] > 0
+    assert abs(sum(value for key, value in timing.items() if key != "total_s") - timing["total_s"]) < 1e-6
+    episodes = (folder / "episodes.csv").read_text().splitlines()
+    assert episodes[0] == "episode,return,length" and len(episodes) == 4  # 150 steps of 50-step episodes
+    settings = json.loads((folder / "settings.json").read_text())
+    assert settings["settings"]["planner"] == "cem" and "torch" in settings["versions"]
+    assert len(json.loads((folder / "evaluation.json").read_text())["returns"]) == 1
+
+
+def test_a_second_call_runs_only_what_is_missing(campaign, tmp_path, capsys):
+    out = tmp_path / "copy"
+    shutil.copytree(campaign, out)
+    before = results(out)
+    (out / "Pendulum-v1" / "sac" / "seed0" / "result.json").unlink()
+    (out / "Pendulum-v1" / "td3" / "seed0" / "timing.json").write_text("{}")  # complete runs are not looked into
+    capsys.readouterr()
+    assert main(["bench", "run", str(SMOKE), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "6 runs, 5 complete" in printed and "[1/1] Pendulum-v1/sac/seed0" in printed
+    after = results(out)
+    assert {run for run in after if after[run] != before.get(run)} == {"Pendulum-v1/sac/seed0"}
+
+
+def test_the_report_tabulates_and_draws_every_complete_run(campaign, capsys):
+    assert main(["bench", "report", str(campaign)]) == 0
+    table = (campaign / "report.md").read_text()
+    assert "6 complete runs of 6 in its grid" in table
+    assert sum(line.startswith("| Pendulum-v1 |") for line in table.splitlines()) == 6
+    assert (campaign / "curves.png").stat().st_size > 10_000
+    assert "Missing" not in table
+
+
+def test_a_failing_run_is_retried_once_reported_and_listed_as_missing(tmp_path, capsys):
+    grid = tmp_path / "grid.yml"
+    grid.write_text(
+        SMOKE.read_text().replace(
+            "  ddpg:\n    algo: ddpg\n", "  broken:\n    algo: regmpc\n    settings: {horizon: 0}\n  ddpg:\n    algo: ddpg\n"
+        )
+    )
+    out = tmp_path / "out"
+    assert main(["bench", "run", str(grid), "--out", str(out)]) == 2
+    said = capsys.readouterr()
+    assert "1 run(s) failed twice: Pendulum-v1/broken/seed0" in said.err
+    assert "attempt 1 of 2" in said.out and "attempt 2 of 2" in said.out
+    failure = json.loads((out / "failures" / "Pendulum-v1__broken__seed0.json").read_text())
+    assert len(failure["errors"]) == 2 and "horizon must be at least 1" in failure["errors"][1]
+    assert len(results(out)) == 6  # the others ran
+    assert main(["bench", "report", str(out)]) == 0
+    table = (out / "report.md").read_text()
+    assert "6 complete runs of 7" in table and "Missing (1): Pendulum-v1/broken/seed0." in table
+    assert "Failed twice in the last run of the campaign: Pendulum-v1/broken/seed0." in table
+
+
+PENDULUM, SAC = "tasks: {Pendulum-v1: {timesteps: 10}}\n", "agents: {a: {algo: sac}}\n"
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("seeds: [0]\ntasks: {Pendulum-v1: {timesteps: 10}}\n", "needs a 'agents' entry"),
+        ("seeds: [0]\ntasks: {Pendulum-v1: {timesteps: 10}}\nagents: {a: {algo: ppo}}\n", "needs an algo, one of regmpc,"),
+        ("seeds: 0\ntasks: {Pendulum-v1: {timesteps: 10}}\nagents: {a: {algo: sac}}\n", "seeds must be a non-empty list"),
+        (
+            "seeds: [0]\ntasks: {Pendulum-v1: {steps: 10}}\nagents: {a: {algo: sac}}\n",
+            "has 'steps'; it accepts env_kwargs, timesteps",
+        ),
+        (
+            "seeds: [0]\ntasks: {Pendulum-v1: {}}\nagents: {a: {algo: sac}}\n",
+            "timesteps of a on Pendulum-v1 must be a positive",
+        ),
+        ("seeds: [0]\nepisodes: 3\ntasks: {}\nagents: {}\n", "has 'episodes'; it accepts agents, eval_episodes, seeds, tasks"),
+    ],
+)
+def test_a_bad_grid_is_refused_with_what_it_accepts(tmp_path, text, message):
+    grid = tmp_path / "grid.yml"
+    grid.write_text(text)
+    with pytest.raises(ValueError, match=message):
+        load_grid(grid)
+
+
+def test_grids_run_seed_by_seed_with_the_shipped_settings():
+    runs = load_grid(SMOKE.parent / "halfcheetah.yml")
+    assert [run.seed for run in runs] == sorted(run.seed for run in runs)
+    first = runs[0]
+    assert first.run_id == "HalfCheetah-v5/cem_dae/seed0" and first.timesteps == 10_000
+    assert first.settings["planner_kwargs"] == {"population_size": 500, "n_elites": 50, "iterations": 5}
+    assert "n_timesteps" not in first.settings and "policy" not in first.settings
+
+
+@pytest.mark.slow  # starting a local Ray takes about a minute here; needs the bench extra (pip install -e ".[bench]")
+def test_on_ray_each_run_is_a_task_and_the_results_are_the_same_files(tmp_path, capsys):
+    grid = tmp_path / "grid.yml"
+    grid.write_text(
+        SMOKE.read_text().split("  cem_dae:")[0]
+        + "  sac:\n    algo: sac\n    settings: {learning_starts: 50}\n  td3:\n    algo: td3\n"
+    )
+    out = tmp_path / "out"
+    assert main(["bench", "run", str(grid), "--out", str(out), "--workers", "2"]) == 0
+    assert set(results(out)) == {"Pendulum-v1/sac/seed0", "Pendulum-v1/td3/seed0"}
+    assert "[2/2]" in capsys.readouterr().out
