@@ -226,6 +226,11 @@ def command_plot(args: argparse.Namespace) -> None:
 
     if args.figure == "curves":
         written = plots.zoo_learning_curves(args.log_folder, args.env, args.algos, args.output)
+    elif args.figure == "diagnostics":
+        from regmpc.app.diagnostics_plot import episode_history, plot_diagnostics
+
+        history = episode_history(args.source, trusted=args.trusted)
+        written = plot_diagnostics(history, args.output, f"diagnostics of {args.source}")
     else:
         agent = load_agent(args.path, "regmpc", trusted=args.trusted)
         results = plots.imagination_vs_reality(agent, make_env(args.env), args.step, args.seed)
@@ -332,6 +337,10 @@ def build_parser() -> argparse.ArgumentParser:
     imagination.add_argument("--seed", type=int, default=0)
     imagination.add_argument("-o", "--output", default="imagination_vs_reality.png")
     imagination.add_argument("--trusted", action="store_true", help="allow a file that holds pickled objects")
+    diagnostics = figures.add_parser("diagnostics", help="per-episode model errors, reward error, penalty and planner gain")
+    diagnostics.add_argument("source", help="a saved RegularizedMPC (.zip) or a regmpc bench run folder")
+    diagnostics.add_argument("-o", "--output", default="diagnostics.png")
+    diagnostics.add_argument("--trusted", action="store_true", help="allow a file that holds pickled objects")
     plot.set_defaults(run=command_plot)
 
     reactor = commands.add_parser(

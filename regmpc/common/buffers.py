@@ -67,6 +67,21 @@ class EpisodeReplayBuffer(ReplayBuffer):
             "dones": flat(self.dones).squeeze(-1),
         }
 
+    def latest_episode(self, env: int = 0) -> dict[str, torch.Tensor]:
+        """The steps of env ``env``'s last finished episode (or its unfinished tail when none has
+        finished), in time order, as float32 tensors: ``observations`` (T, O), ``actions`` (T, A),
+        ``next_observations`` (T, O), ``rewards`` (T,); its non-finite steps left out."""
+        order = self._time_order()
+        ends = np.flatnonzero(self.dones[order, env])
+        last = ends[-1] if len(ends) else len(order) - 1
+        first = ends[-2] + 1 if len(ends) > 1 else 0
+        steps = order[first : last + 1]
+        steps = steps[self._finite(steps, warn=False)[:, env]]
+        return {
+            key: torch.as_tensor(getattr(self, key)[steps, env], dtype=torch.float32).reshape(len(steps), -1)
+            for key in ("observations", "actions", "next_observations")
+        } | {"rewards": torch.as_tensor(self.rewards[steps, env], dtype=torch.float32)}
+
     def _window_index(self, window: int, warn: bool = False) -> np.ndarray:
         """(N_windows, window) rows into the (time, env)-flattened storage of every run of ``window``
         consecutive steps inside one episode, in time order; env by env."""

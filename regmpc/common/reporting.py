@@ -36,6 +36,9 @@ def episode_row(log: dict[str, list[float]], horizon: int, timesteps: int, episo
     }
     if log["imagined_return"]:
         row["plan_ms"] = 1000.0 * float(np.mean(log["plan_seconds"]))
+        gains = np.asarray(log.get("planning_gain", []), dtype=float)
+        if np.isfinite(gains).any():
+            row["planning_gain"] = float(np.nanmean(np.where(np.isfinite(gains), gains, np.nan)))
         rewards = np.asarray(log["rewards"])[-len(log["imagined_return"]) :]
         if len(rewards) >= horizon:
             real = np.convolve(rewards, np.ones(horizon), mode="valid")

@@ -71,11 +71,11 @@ class AdamPlanner(Planner):
             (n_problems, self.n_restarts, *start.shape[1:]), dtype=start.dtype, device=start.device, generator=generator
         )
         candidates[:, 0] = start
-        best_per_restart, returns, _ = projected_adam(
+        best_per_restart, returns, history = projected_adam(
             lambda actions: objective(actions)[0], candidates, low, high, self.iterations, self.learning_rate
         )
         best_return, index = returns.max(dim=1)
         best_plan = best_per_restart[torch.arange(n_problems, device=start.device), index]
         failed = ~torch.isfinite(best_return)
         plan, failed = fall_back_where_failed(best_plan, initial_plan, failed)
-        return plan, {"failed": failed}
+        return plan, {"failed": failed, "iteration_best": history.max(dim=-1).values}

@@ -41,10 +41,17 @@ class Planner:
         :param generator: the source of every random draw (None: torch's global generator), so an
             agent that owns a seeded one plans reproducibly.
 
-        :return: plan (B, H, A) and info with ``failed`` (B,) bool: problems where every candidate's
-            objective was non-finite, for which the initial plan is returned.
+        :return: plan (B, H, A) and info with ``iteration_best`` (iterations, B), the best objective
+            among each iteration's candidates (``-inf`` where none was finite), and ``failed`` (B,)
+            bool: problems where every candidate's objective was non-finite, for which the initial
+            plan is returned.
         """
         raise NotImplementedError
+
+
+def stack_or_empty(values: list[torch.Tensor], n_problems: int, like: torch.Tensor) -> torch.Tensor:
+    """(iterations, B) from per-iteration (B,) tensors; (0, B) when a planner ran no iteration."""
+    return torch.stack(values) if values else like.new_empty((0, n_problems))
 
 
 def fall_back_where_failed(

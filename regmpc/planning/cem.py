@@ -6,7 +6,7 @@ from typing import Any
 
 import torch
 
-from regmpc.planning.base import Planner, fall_back_where_failed, finite_or_minus_inf
+from regmpc.planning.base import Planner, fall_back_where_failed, finite_or_minus_inf, stack_or_empty
 from regmpc.planning.objective import Objective
 from regmpc.planning.registry import register_planner
 
@@ -66,6 +66,7 @@ class CEMPlanner(Planner):
         var = initial_var.expand_as(mean).clone()
         noise = torch.empty((n_problems, self.population_size, *mean.shape[1:]), dtype=mean.dtype, device=mean.device)
         ever_succeeded = torch.zeros(n_problems, dtype=torch.bool, device=mean.device)
+        iteration_best = []
         for _ in range(self.iterations):
             if float(var.max()) < self.min_variance:
                 break
@@ -75,6 +76,7 @@ class CEMPlanner(Planner):
             returns, _ = objective(candidates)
             elite_returns, elite_index = finite_or_minus_inf(returns).topk(self.n_elites, dim=1)
             elites = torch.gather(candidates, 1, elite_index[:, :, None, None].expand(-1, -1, *mean.shape[1:]))
+            iteration_best.append(elite_returns[:, 0])
             weights = torch.isfinite(elite_returns).to(mean.dtype)[:, :, None, None]
             counts = weights.sum(1)
             succeeded = counts[:, 0, 0] > 0
@@ -86,4 +88,4 @@ class CEMPlanner(Planner):
             ever_succeeded |= succeeded
         failed = ~ever_succeeded
         plan, failed = fall_back_where_failed(mean, initial_plan, failed)
-        return plan, {"failed": failed}
+        return plan, {"failed": failed, "iteration_best": stack_or_empty(iteration_best, n_problems, mean)}

@@ -92,6 +92,7 @@ class ICEMPlanner(Planner):
         best_return = torch.full((n_problems,), -torch.inf, dtype=mean.dtype, device=mean.device)
         kept = None if previous_elites is None or self.n_kept == 0 else previous_elites[:, : self.n_kept].clone()
         elites = mean.unsqueeze(1)
+        iteration_best = []
         for iteration in range(self.iterations):
             shape = (n_problems, self.population_at(iteration), *mean.shape[1:])
             noise = colored_noise(shape, self.beta, mean.dtype, mean.device, generator)
@@ -106,6 +107,7 @@ class ICEMPlanner(Planner):
             n_elites = min(self.n_elites, candidates.shape[1])
             elite_returns, elite_index = returns.topk(n_elites, dim=1)  # sorted, best first
             elites = torch.gather(candidates, 1, elite_index[:, :, None, None].expand(-1, -1, *mean.shape[1:]))
+            iteration_best.append(elite_returns[:, 0])
             improved = elite_returns[:, 0] > best_return
             best_plan = torch.where(improved[:, None, None], elites[:, 0], best_plan)
             best_return = torch.where(improved, elite_returns[:, 0], best_return)
@@ -120,4 +122,4 @@ class ICEMPlanner(Planner):
             kept = elites[:, : self.n_kept] if self.n_kept > 0 else None
         failed = ~torch.isfinite(best_return)
         plan, failed = fall_back_where_failed(best_plan, initial_plan, failed)
-        return plan, {"failed": failed, "elites": elites[:, : self.n_kept]}
+        return plan, {"failed": failed, "elites": elites[:, : self.n_kept], "iteration_best": torch.stack(iteration_best)}

@@ -60,13 +60,15 @@ class MPPIPlanner(Planner):
         mean = initial_plan.clone()
         noise = torch.empty((mean.shape[0], self.population_size, *mean.shape[1:]), dtype=mean.dtype, device=mean.device)
         succeeded = torch.zeros(mean.shape[0], dtype=torch.bool, device=mean.device)
+        iteration_best = []
         for _ in range(self.iterations):
             candidates = (mean.unsqueeze(1) + noise.normal_(0.0, self.noise_std, generator=generator)).clamp_(low, high)
             returns, _ = objective(candidates)
             weights = mppi_weights(returns, self.temperature)
+            iteration_best.append(finite_or_minus_inf(returns).max(dim=1).values)
             update = (weights[:, :, None, None] * candidates).sum(1)
             finite = torch.isfinite(returns).any(dim=1) & torch.isfinite(update).flatten(1).all(dim=1)
             mean = torch.where(finite[:, None, None], update, mean)
             succeeded |= finite
         plan, failed = fall_back_where_failed(mean, initial_plan, ~succeeded)
-        return plan, {"failed": failed}
+        return plan, {"failed": failed, "iteration_best": torch.stack(iteration_best)}

@@ -43,4 +43,4 @@ class RandomShootingPlanner(Planner):
         plan = candidates[torch.arange(shape[0], device=candidates.device), best]
         failed = ~torch.isfinite(best_return)
         plan, failed = fall_back_where_failed(plan, initial_plan, failed)
-        return plan, {"failed": failed}
+        return plan, {"failed": failed, "iteration_best": best_return[None]}

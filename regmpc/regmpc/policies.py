@@ -169,12 +169,17 @@ class MPCPolicy(BasePolicy):
             (default: the policy's). None of them changes the policy.
         :return: plans (B, H, A) and info: ``imagined_rewards`` (B, H) and ``imagined_return`` (B,)
             of the plan without penalty, ``penalty`` (B,) or None, ``trajectory`` (B, H + 1, O),
-            ``failed`` (B,), ``plan_seconds`` and, for iCEM, ``elites``.
+            ``failed`` (B,), ``plan_seconds``, the planner's ``iteration_best`` (iterations, B) with
+            ``planning_gain`` (B,), its last minus its first (the objective the iterations added),
+            and, for iCEM, ``elites``.
         """
         started = time.perf_counter()
         objective = self.objective(obs, history, reg_weight, regularizer)
         low, high = -torch.ones(self.act_dim, device=obs.device), torch.ones(self.act_dim, device=obs.device)
         plan, info = (planner or self.planner).plan(objective, initial_plan, low, high, previous_elites, self.generator)
+        best = info.get("iteration_best")
+        if best is not None and len(best) > 0:
+            info["planning_gain"] = best[-1] - best[0]
         with torch.no_grad():
             _, evaluation = objective(plan.unsqueeze(1))
         info.update(

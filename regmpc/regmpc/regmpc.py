@@ -22,6 +22,7 @@ from regmpc.common.buffers import EpisodeReplayBuffer
 from regmpc.common.parts import accepted_keywords, unknown_keywords
 from regmpc.common.reporting import episode_row
 from regmpc.common.rewards import known_reward
+from regmpc.regmpc.diagnostics import episode_diagnostics
 from regmpc.regmpc.legacy import LEGACY_NAMES, has_legacy_settings, translate_settings
 from regmpc.regmpc.policies import MPCPolicy, MPCSettings
 from regmpc.regmpc.saving import AgentArchive
@@ -393,9 +394,11 @@ class RegularizedMPC(AgentArchive, OffPolicyAlgorithm):  # type: ignore[misc]  #
             info = self.policy.last_plan_info
             self.seconds_spent["planning"] += info["plan_seconds"]
             self._ensure_episode_log(n_envs)
+            gain = info.get("planning_gain")
             for env_index, log in enumerate(self._episode_log):
                 log["imagined_return"].append(float(info["imagined_return"][env_index]))
                 log["plan_seconds"].append(info["plan_seconds"])
+                log["planning_gain"].append(float("nan") if gain is None else float(gain[env_index]))
         scaled_actions = self.policy.scale_action(env_actions)
         if action_noise is not None and self.n_model_fits > 0:  # exploration around the plan
             scaled_actions = np.clip(scaled_actions + action_noise(), -1.0, 1.0)
@@ -403,7 +406,9 @@ class RegularizedMPC(AgentArchive, OffPolicyAlgorithm):  # type: ignore[misc]  #
 
     def _ensure_episode_log(self, n_envs: int) -> None:
         if len(self._episode_log) != n_envs:
-            self._episode_log = [{"imagined_return": [], "plan_seconds": [], "rewards": []} for _ in range(n_envs)]
+            self._episode_log = [
+                {"imagined_return": [], "plan_seconds": [], "planning_gain": [], "rewards": []} for _ in range(n_envs)
+            ]
 
     def _store_transition(
         self,
@@ -420,17 +425,25 @@ class RegularizedMPC(AgentArchive, OffPolicyAlgorithm):  # type: ignore[misc]  #
         for env_index, log in enumerate(self._episode_log):
             log["rewards"].append(float(reward[env_index]))
             if dones[env_index]:
-                self._record_episode(log)
+                self._record_episode(log, env_index)
                 for values in log.values():
                     values.clear()
 
-    def _record_episode(self, log: dict[str, list[float]]) -> None:
-        """Log a finished episode's statistics (see ``reporting.episode_row``); kept in ``episode_history``."""
+    def _record_episode(self, log: dict[str, list[float]], env_index: int) -> None:
+        """Log a finished episode's statistics (see ``reporting.episode_row``) and, once a model
+        planned it, how that model did on it (``diagnostics.episode_diagnostics``); kept in ``episode_history``."""
         row = episode_row(
             log, self.policy.settings.horizon, self.num_timesteps, len(self.episode_history) + 1, self.n_model_fits
         )
+        diagnostics = {}
+        if self.n_model_fits > 0 and self.replay_buffer is not None:
+            diagnostics = episode_diagnostics(self.policy, self.replay_buffer.latest_episode(env_index))
+        row.update(diagnostics)
         row.update({f"last_fit_{key}": value for key, value in self.last_fit_metrics.items()})
         self.episode_history.append(row)
         for key in ("ep_return", "plan_ms", "imagined_return", "real_return_over_horizon"):
             if key in row:
                 self.logger.record(f"rollout/{key}", row[key])
+        for key in [*diagnostics, "planning_gain"]:
+            if key in row:
+                self.logger.record(f"diagnostics/{key}", row[key])

@@ -1,0 +1,61 @@
+"""The per-episode diagnostics of a RegularizedMPC run drawn in one figure (``regmpc plot diagnostics``)."""
+
+from __future__ import annotations
+
+import json
+import pathlib
+from typing import Any
+
+import numpy as np
+
+from regmpc.common.figures import new_figure, save_figure
+from regmpc.regmpc.diagnostics import PREDICTION_STEPS
+
+PANELS = (
+    ("return", ("ep_return",), "real return of the episode"),
+    ("imagination vs reality (H steps)", ("imagined_return", "real_return_over_horizon"), "mean over executed plans"),
+    ("model's k-step error", tuple(f"model_error_{k}" for k in PREDICTION_STEPS), "MSE / variance (log)"),
+    ("reward function's error", ("reward_error",), "RMS / reward std"),
+    ("regulariser's penalty, executed", ("penalty_executed",), "mean per window"),
+    ("planner's gain over its iterations", ("planning_gain",), "last - first best objective"),
+)
+
+
+def episode_history(source: str | pathlib.Path, trusted: bool = False) -> list[dict[str, Any]]:
+    """The per-episode rows of a run: a saved RegularizedMPC (.zip) or a ``regmpc bench`` run folder."""
+    source = pathlib.Path(source)
+    if source.is_dir():
+        path = source / "episode_history.json"
+        if not path.is_file():
+            raise ValueError(
+                f"{source} has no episode_history.json (a regmpc bench run folder of a RegularizedMPC agent has one)."
+            )
+        return json.loads(path.read_text())
+    from regmpc.regmpc import RegularizedMPC
+
+    return RegularizedMPC.load(source, trusted=trusted).episode_history
+
+
+def plot_diagnostics(history: list[dict[str, Any]], path: str | pathlib.Path, title: str) -> pathlib.Path:
+    """Six panels against the training episode; an episode without a value (the random first one) is a gap."""
+    if not history:
+        raise ValueError("The run has no finished episode to draw.")
+    episodes = np.array([row["episode"] for row in history])
+    figure, axes = new_figure(2, 3, size=(14.0, 7.0))
+    for axis, (name, keys, unit) in zip(axes.ravel(), PANELS):
+        for key in keys:
+            values = np.array([row.get(key, np.nan) for row in history], dtype=float)
+            if np.isfinite(values).any():
+                axis.plot(episodes, values, marker="o", markersize=3, label=key)
+        if name.startswith("model"):
+            axis.set_yscale("log")
+        axis.set_title(name, fontsize=10)
+        axis.set_xlabel("training episode")
+        axis.set_ylabel(unit, fontsize=8)
+        if axis.lines:
+            axis.legend(fontsize=7)
+        else:
+            axis.text(0.5, 0.5, "not measured in this run", ha="center", va="center", transform=axis.transAxes)
+    figure.suptitle(title, fontsize=11)
+    figure.tight_layout()
+    return save_figure(figure, path)

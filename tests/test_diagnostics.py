@@ -1,0 +1,56 @@
+"""Per-episode diagnostics of a short run, and the command that draws them."""
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+from regmpc import RegularizedMPC
+from regmpc.app.cli import main
+from regmpc.regmpc.diagnostics import episode_diagnostics
+from tests.helpers import small_planner, tiny_networks
+
+SHORT = dict(horizon=5, model_epochs=3, batch_size=32, learning_starts=50, **tiny_networks([16]))
+
+
+def short_run(**settings) -> RegularizedMPC:
+    env = gym.make("Pendulum-v1", max_episode_steps=50)
+    agent = RegularizedMPC(env, planner_kwargs=small_planner("cem"), **{**SHORT, **settings}, seed=0)
+    agent.learn(200)
+    return agent
+
+
+def test_every_planned_episode_says_how_the_model_reward_and_penalty_did(tmp_path, capsys):
+    agent = short_run()
+    first, *planned = agent.episode_history
+    assert len(planned) == 3
+    assert "model_error_1" not in first  # the random episode had no model
+    for row in planned:
+        for key in ("model_error_1", "model_error_5", "model_error_10", "model_error_30", "penalty_executed", "planning_gain"):
+            assert math.isfinite(row[key]) and (key == "planning_gain" or row[key] >= 0), (key, row)
+        assert row["reward_error"] < 1e-3  # Pendulum's registered reward is exact
+    path = tmp_path / "agent.zip"
+    agent.save(path)
+    assert main(["plot", "diagnostics", str(path), "-o", str(tmp_path / "diagnostics.png")]) == 0
+    assert (tmp_path / "diagnostics.png").stat().st_size > 20_000
+    assert "wrote" in capsys.readouterr().out
+
+
+def test_a_learned_reward_is_diagnosed_by_the_model_and_errors_follow_the_horizon():
+    agent = short_run(reward_fn=None)
+    policy = agent.policy
+    episode = agent.replay_buffer.latest_episode()
+    assert episode["observations"].shape == (50, 3) and episode["rewards"].shape == (50,)
+    result = episode_diagnostics(policy, episode)
+    assert math.isfinite(result["reward_error"]) and result["reward_error"] > 0
+    # One step from the real state is the model's own prediction, step by step.
+    predicted, _ = policy.dynamics.planning_step(None, 1, "expectation").begin(1)(episode["observations"], episode["actions"])
+    spread = torch.cat([episode["observations"], episode["next_observations"][-1:]]).var(0)
+    expected = float((((predicted - episode["next_observations"]) ** 2) / spread).mean())
+    assert np.isclose(result["model_error_1"], expected, rtol=1e-5)
+
+
+def test_the_diagnostics_command_refuses_a_folder_without_history(tmp_path, capsys):
+    assert main(["plot", "diagnostics", str(tmp_path)]) == 2
+    assert "has no episode_history.json" in capsys.readouterr().err
