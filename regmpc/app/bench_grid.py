@@ -13,8 +13,8 @@ A grid file (see benchmarks/grids/)::
       pets:    {algo: pets, seeds: [0]}
 
 An agent's settings are the shipped zoo config's entry for the task (its experiment keys, such as
-``n_timesteps``, left out), updated by the grid's ``settings``; ``timesteps``, ``seeds`` and
-``tasks`` on an agent replace the task's or the grid's.
+``n_timesteps``, left out), updated by the grid's ``settings``; ``timesteps``, ``seeds``,
+``eval_episodes`` and ``tasks`` on an agent replace the task's or the grid's.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ from typing import Any
 SB3_ALGORITHMS = ("sac", "td3", "ddpg")
 GRID_KEYS = {"seeds", "eval_episodes", "tasks", "agents"}
 TASK_KEYS = {"timesteps", "env_kwargs"}
-AGENT_KEYS = {"algo", "settings", "timesteps", "seeds", "tasks"}
+AGENT_KEYS = {"algo", "settings", "timesteps", "seeds", "tasks", "eval_episodes"}
 
 
 @dataclass(frozen=True)
@@ -137,5 +137,6 @@ def load_grid(path: str | pathlib.Path) -> list[RunSpec]:
             }
             env_kwargs = _mapping(f"{path}: env_kwargs of {task}", task_entry.get("env_kwargs", {}))
             for seed in _seeds(f"{path}: seeds of {name}", agent.get("seeds", seeds)):
-                runs.append(RunSpec(task, name, agent["algo"], seed, timesteps, eval_episodes, settings, env_kwargs))
+                episodes = _positive(f"{path}: eval_episodes of {name}", agent.get("eval_episodes", eval_episodes))
+                runs.append(RunSpec(task, name, agent["algo"], seed, timesteps, episodes, settings, env_kwargs))
     return sorted(runs, key=lambda run: [seeds.index(run.seed) if run.seed in seeds else len(seeds), run.seed])

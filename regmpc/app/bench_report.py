@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import pathlib
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -70,20 +71,33 @@ def _cell(value: tuple[float, float, float]) -> str:
     return f"{point:.0f}" if np.isnan(low) else f"{point:.0f} [{low:.0f}, {high:.0f}]"
 
 
-def report(out: str | pathlib.Path, curves_episodes: int | None = None) -> pathlib.Path:
-    """Write ``report.md`` and ``curves.png`` into the campaign folder ``out``; return the markdown's path."""
+def report(
+    campaigns: Sequence[str | pathlib.Path], destination: str | pathlib.Path | None = None, curves_episodes: int | None = None
+) -> pathlib.Path:
+    """Write ``report.md`` and ``curves.png`` of the runs of one or more campaign folders (agents of
+    the same name on the same task pooled) into ``destination`` (default: the first folder);
+    return the markdown's path."""
     from regmpc.common.figures import new_figure, save_figure
 
-    out = pathlib.Path(out)
-    if not out.is_dir():
-        raise ValueError(f"No campaign folder {out}.")
-    groups = read_runs(out)
-    expected: list[RunSpec] = load_grid(out / "grid.yml") if (out / "grid.yml").is_file() else []
+    folders = [pathlib.Path(folder) for folder in campaigns]
+    for folder in folders:
+        if not folder.is_dir():
+            raise ValueError(f"No campaign folder {folder}.")
+    out = pathlib.Path(destination) if destination is not None else folders[0]
+    out.mkdir(parents=True, exist_ok=True)
+    groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    expected: list[RunSpec] = []
+    for folder in folders:
+        for key, runs in read_runs(folder).items():
+            groups.setdefault(key, []).extend(runs)
+        expected += load_grid(folder / "grid.yml") if (folder / "grid.yml").is_file() else []
     done = {(task, agent, run["seed"]) for (task, agent), runs in groups.items() for run in runs}
     missing = [spec for spec in expected if (spec.task, spec.agent, spec.seed) not in done]
-    failed = sorted(path.stem.replace("__", "/") for path in (out / "failures").glob("*.json"))
+    failed = sorted(path.stem.replace("__", "/") for folder in folders for path in (folder / "failures").glob("*.json"))
     lines = [
-        f"Campaign {out}: {len(done)} complete runs" + (f" of {len(expected)} in its grid" if expected else "") + ".",
+        f"Campaign {', '.join(map(str, folders))}: {len(done)} complete runs"
+        + (f" of {len(expected)} in its grid" if expected else "")
+        + ".",
         "",
         "IQM over seeds with 95% stratified-bootstrap intervals (rliable); one seed: its value alone.",
         "'eps 1-10' is the mean training return of the first 10 episodes, 'eps 8-10' of episodes 8 to 10,",

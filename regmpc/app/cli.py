@@ -167,7 +167,7 @@ def command_bench(args: argparse.Namespace) -> None:
     if args.stage == "report":
         from regmpc.app.bench_report import report
 
-        report(args.out, args.curve_episodes)
+        report(args.campaigns, args.output, args.curve_episodes)
         return
     from regmpc.app.bench_run import run_campaign
 
@@ -378,7 +378,8 @@ def build_parser() -> argparse.ArgumentParser:
     campaign.add_argument("--address", help="join this Ray cluster (e.g. auto or ray://host:10001) instead")
     campaign.add_argument("--cpus-per-run", type=int, default=1, help="CPUs (torch threads) per run")
     summary = stages.add_parser("report", help="learning curves (PNG) and a table with rliable intervals of a campaign")
-    summary.add_argument("out", help="the campaign folder of `bench run`")
+    summary.add_argument("campaigns", nargs="+", help="campaign folders of `bench run` (several: their runs pooled)")
+    summary.add_argument("-o", "--output", help="folder for report.md and curves.png (default: the first campaign's)")
     summary.add_argument("--curve-episodes", type=int, help="draw only the first episodes of each curve")
     bench.set_defaults(run=command_bench)
 
