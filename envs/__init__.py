@@ -18,6 +18,7 @@ ENVIRONMENTS: dict[str, tuple[str, int]] = {
     "regmpc/CartpoleSwingup-v0": ("regmpc_envs.pets_tasks:CartpoleSwingupEnv", 200),
     "regmpc/Reacher7DoF-v0": ("regmpc_envs.pets_tasks:Reacher7DoFEnv", 150),
     "regmpc/Pusher7DoF-v0": ("regmpc_envs.pets_tasks:Pusher7DoFEnv", 150),
+    "regmpc/HalfCheetahDisplacement-v5": ("regmpc_envs.displacement:HalfCheetahDisplacementEnv", 1000),
 }
 
 

@@ -52,6 +52,16 @@ HalfCheetah-v5:              # 300 episodes of 1000 steps
   model_epochs: 100
   reg_weight: 2.0
 
+regmpc/HalfCheetahDisplacement-v5:  # HalfCheetah-v5's settings; the observation adds the step's displacement, so the reward is exact
+  n_timesteps: !!float 3e5
+  policy: MlpPolicy
+  planner: cem
+  horizon: 30
+  planner_kwargs: {population_size: 500, n_elites: 50, iterations: 5}
+  regularizer_kwargs: {noise_std: 0.1}
+  model_epochs: 100
+  reg_weight: 2.0
+
 regmpc/AntGear30-v5:
   n_timesteps: !!float 3e5
   policy: MlpPolicy

@@ -50,6 +50,16 @@ HalfCheetah-v5:
   model_epochs: 200
   reg_weight: 1.0
 
+regmpc/HalfCheetahDisplacement-v5:  # HalfCheetah-v5's settings; the observation adds the step's displacement, so the reward is exact
+  n_timesteps: !!float 3e5
+  policy: MlpPolicy
+  planner: adam
+  horizon: 30
+  planner_kwargs: {iterations: 10, learning_rate: 0.1}
+  regularizer_kwargs: {noise_std: 0.2}
+  model_epochs: 200
+  reg_weight: 1.0
+
 regmpc/AntGear30-v5:
   n_timesteps: !!float 3e5
   policy: MlpPolicy
