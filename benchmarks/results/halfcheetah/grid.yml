@@ -15,7 +15,7 @@ agents:
   cem_dae: {algo: regmpc}
   adam_dae: {algo: regmpc_adam}
   adam: {algo: regmpc_adam, settings: {regularizer: none}}
+  cem_dae_float32: {algo: regmpc, seeds: [0], settings: {planning_dtype: float32}}
   cem: {algo: regmpc, settings: {regularizer: none}}
   sac: {algo: sac, settings: {learning_starts: 1000}}
   td3: {algo: td3, settings: {learning_starts: 1000}}
-  cem_dae_float32: {algo: regmpc, seeds: [0], settings: {planning_dtype: float32}}
