@@ -17,7 +17,7 @@ PANELS = (
     ("model's k-step error", tuple(f"model_error_{k}" for k in PREDICTION_STEPS), "MSE / variance (log)"),
     ("reward function's error", ("reward_error",), "RMS / reward std"),
     ("regulariser's penalty, executed", ("penalty_executed",), "mean per window"),
-    ("planner's gain over its iterations", ("planning_gain",), "last - first best objective"),
+    ("planner's gain over its iterations", ("planning_gain",), "last - first best objective (symlog)"),
 )
 
 
@@ -49,6 +49,9 @@ def plot_diagnostics(history: list[dict[str, Any]], path: str | pathlib.Path, ti
                 axis.plot(episodes, values, marker="o", markersize=3, label=key)
         if name.startswith("model"):
             axis.set_yscale("log")
+        elif name.startswith("planner"):
+            axis.set_yscale("symlog", linthresh=1.0)  # the first planned episode's gain dwarfs the rest
+            axis.axhline(0.0, color="grey", linewidth=0.5)
         axis.set_title(name, fontsize=10)
         axis.set_xlabel("training episode")
         axis.set_ylabel(unit, fontsize=8)
