@@ -107,7 +107,7 @@ def report(
         "|---|---|---|---|---|---|---|---|",
     ]
     tasks = sorted({task for task, _ in groups})
-    figure, axes = new_figure(1, max(len(tasks), 1), size=(5.0 * max(len(tasks), 1), 3.8))
+    figure, axes = new_figure(1, max(len(tasks), 1), size=(6.0 * max(len(tasks), 1), 4.4))
     axes = np.atleast_1d(axes).ravel()
     for column, task in enumerate(tasks):
         axis = axes[column]
@@ -130,14 +130,13 @@ def report(
             x = np.arange(1, shown.shape[1] + 1)
             (line,) = axis.plot(x, mean, label=f"{agent} (n={len(runs)})")
             axis.fill_between(x, low, high, color=line.get_color(), alpha=0.2)
-        axis.set_title(task)
+        axis.set_title(f"{task}\ntraining return: mean over seeds, 95% bootstrap band", fontsize=9)
         axis.set_xlabel("training episode")
         axis.set_ylabel("return")
         axis.legend(fontsize=7)
     if missing or failed:
         lines += ["", f"Missing ({len(missing)}): " + (", ".join(spec.run_id for spec in missing) or "none") + "."]
         lines += [f"Failed twice in the last run of the campaign: {', '.join(failed)}."] if failed else []
-    figure.suptitle("training return per episode: mean over seeds, 95% bootstrap band", fontsize=10)
     save_figure(figure, out / "curves.png")
     markdown = out / "report.md"
     with atomic_destination(markdown) as temporary:
