@@ -21,5 +21,6 @@ def test_it_is_half_cheetah_with_the_rewarded_velocity_appended_and_an_exact_rew
         assert np.array_equal(next_obs[:-1], plain_next) and reward == plain_reward
         assert next_obs[-1] == info["x_velocity"]
         as_tensor = lambda x: torch.as_tensor(x, dtype=torch.float64)[None]  # noqa: E731
-        assert abs(float(reward_fn(as_tensor(obs), as_tensor(action), as_tensor(next_obs))[0]) - reward) < 1e-6  # float32 actions
+        predicted = float(reward_fn(as_tensor(obs), as_tensor(action), as_tensor(next_obs))[0])
+        assert abs(predicted - reward) < 1e-6  # the env squares float32 actions
         obs = next_obs
