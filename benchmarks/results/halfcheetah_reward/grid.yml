@@ -11,3 +11,4 @@ tasks:
   regmpc/HalfCheetahDisplacement-v5: {timesteps: 10000}
 agents:
   adam_dae: {algo: regmpc_adam}
+  cem_dae: {algo: regmpc}
