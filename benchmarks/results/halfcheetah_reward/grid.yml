@@ -5,7 +5,7 @@
 #   regmpc bench report benchmarks/results/halfcheetah benchmarks/results/halfcheetah_reward -o DIR
 #
 #   regmpc bench run benchmarks/grids/halfcheetah_reward.yml --out benchmarks/results/halfcheetah_reward --cpus-per-run 2
-seeds: [0]
+seeds: [0, 1, 2]
 eval_episodes: 1
 tasks:
   regmpc/HalfCheetahDisplacement-v5: {timesteps: 10000}
