@@ -114,8 +114,11 @@ def make_agent(spec: RunSpec, env: gym.Env) -> Any:
 def versions() -> dict[str, str]:
     from importlib import metadata
 
-    names = ("regmpc", "torch", "stable-baselines3", "gymnasium", "mujoco", "numpy")
-    return {"python": platform.python_version(), **{name: metadata.version(name) for name in names}}
+    from regmpc.version import __version__
+
+    # regmpc's own version from this source: an editable install's metadata keeps the version it was installed at.
+    names = ("torch", "stable-baselines3", "gymnasium", "mujoco", "numpy")
+    return {"python": platform.python_version(), "regmpc": __version__, **{name: metadata.version(name) for name in names}}
 
 
 def execute(spec: RunSpec, out: pathlib.Path, threads: int) -> dict[str, Any]:
