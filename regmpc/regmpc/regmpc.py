@@ -11,7 +11,6 @@ from typing import Any, ClassVar, TypeVar
 import numpy as np
 import torch
 from gymnasium import spaces
-from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.noise import ActionNoise, NormalActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
@@ -20,9 +19,8 @@ from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedul
 from regmpc.common.archive import ARCHIVE_MARKER
 from regmpc.common.buffers import EpisodeReplayBuffer
 from regmpc.common.parts import accepted_keywords, unknown_keywords
-from regmpc.common.reporting import episode_row
 from regmpc.common.rewards import known_reward
-from regmpc.regmpc.diagnostics import episode_diagnostics
+from regmpc.regmpc.episode_record import EpisodeRecord
 from regmpc.regmpc.legacy import LEGACY_NAMES, has_legacy_settings, translate_settings
 from regmpc.regmpc.policies import MPCPolicy, MPCSettings
 from regmpc.regmpc.saving import AgentArchive
@@ -33,7 +31,7 @@ SelfRegularizedMPC = TypeVar("SelfRegularizedMPC", bound="RegularizedMPC")
 DEFAULT_EPISODE_LENGTH = 1000
 
 
-class RegularizedMPC(AgentArchive, OffPolicyAlgorithm):  # type: ignore[misc]  # save/load: another format than SB3's
+class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: ignore[misc]  # save/load: another format than SB3's
     """Model-predictive control on a learned dynamics model, regularised by a denoising autoencoder.
 
     Training follows the paper's Algorithm 1: random actions for ``learning_starts`` steps, then
@@ -403,47 +401,3 @@ class RegularizedMPC(AgentArchive, OffPolicyAlgorithm):  # type: ignore[misc]  #
         if action_noise is not None and self.n_model_fits > 0:  # exploration around the plan
             scaled_actions = np.clip(scaled_actions + action_noise(), -1.0, 1.0)
         return self.policy.unscale_action(scaled_actions), scaled_actions
-
-    def _ensure_episode_log(self, n_envs: int) -> None:
-        if len(self._episode_log) != n_envs:
-            self._episode_log = [
-                {"imagined_return": [], "plan_seconds": [], "planning_gain": [], "rewards": []} for _ in range(n_envs)
-            ]
-
-    def _store_transition(
-        self,
-        replay_buffer: ReplayBuffer,
-        buffer_action: np.ndarray,
-        new_obs: np.ndarray | dict[str, np.ndarray],
-        reward: np.ndarray,
-        dones: np.ndarray,
-        infos: list[dict[str, Any]],
-    ) -> None:
-        super()._store_transition(replay_buffer, buffer_action, new_obs, reward, dones, infos)
-        self._last_episode_starts = dones
-        self._ensure_episode_log(len(dones))
-        for env_index, log in enumerate(self._episode_log):
-            log["rewards"].append(float(reward[env_index]))
-            if dones[env_index]:
-                self._record_episode(log, env_index)
-                for values in log.values():
-                    values.clear()
-
-    def _record_episode(self, log: dict[str, list[float]], env_index: int) -> None:
-        """Log a finished episode's statistics (see ``reporting.episode_row``) and, once a model
-        planned it, how that model did on it (``diagnostics.episode_diagnostics``); kept in ``episode_history``."""
-        row = episode_row(
-            log, self.policy.settings.horizon, self.num_timesteps, len(self.episode_history) + 1, self.n_model_fits
-        )
-        diagnostics = {}
-        if self.n_model_fits > 0 and self.replay_buffer is not None:
-            diagnostics = episode_diagnostics(self.policy, self.replay_buffer.latest_episode(env_index))
-        row.update(diagnostics)
-        row.update({f"last_fit_{key}": value for key, value in self.last_fit_metrics.items()})
-        self.episode_history.append(row)
-        for key in ("ep_return", "plan_ms", "imagined_return", "real_return_over_horizon"):
-            if key in row:
-                self.logger.record(f"rollout/{key}", row[key])
-        for key in [*diagnostics, "planning_gain"]:
-            if key in row:
-                self.logger.record(f"diagnostics/{key}", row[key])
