@@ -19,7 +19,7 @@ import platform
 import shutil
 import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import gymnasium as gym
@@ -202,17 +202,25 @@ def execute_with_retry(spec: RunSpec, out: pathlib.Path, threads: int) -> dict[s
 
 
 def run_campaign(
-    grid: str | pathlib.Path, out: str | pathlib.Path, workers: int = 1, address: str | None = None, cpus_per_run: int = 1
+    grid: str | pathlib.Path,
+    out: str | pathlib.Path,
+    workers: int = 1,
+    address: str | None = None,
+    cpus_per_run: int = 1,
+    agents: Sequence[str] | None = None,
+    seeds: Sequence[int] | None = None,
 ) -> list[dict[str, Any]]:
     """Every run of ``grid`` not yet complete in ``out``: in this process one after another
     (``workers=1``, no ``address``), else as Ray tasks of ``cpus_per_run`` CPUs each on a local Ray
     of ``workers * cpus_per_run`` CPUs or on the cluster at ``address``.
 
+    :param agents: run only these of the grid's agents (None: all).
+    :param seeds: run only these seeds (None: all the grid names).
     :return: the status of every run this call attempted.
     """
     if workers < 1 or cpus_per_run < 1:
         raise ValueError(f"--workers and --cpus-per-run must be at least 1, got {workers} and {cpus_per_run}.")
-    runs, out = load_grid(grid), pathlib.Path(out)
+    runs, out = select_runs(load_grid(grid), agents, seeds), pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     with atomic_destination(out / "grid.yml") as temporary:  # the report lists what the grid asked for
         temporary.write_text(pathlib.Path(grid).read_text())
@@ -224,6 +232,17 @@ def run_campaign(
             _announce(index, len(pending), execute_with_retry(spec, out, cpus_per_run)) for index, spec in enumerate(pending)
         ]
     return _run_on_ray(pending, out, workers, address, cpus_per_run, _announce)
+
+
+def select_runs(runs: list[RunSpec], agents: Sequence[str] | None, seeds: Sequence[int] | None) -> list[RunSpec]:
+    """The runs of ``agents`` and ``seeds`` (None: every one); a name or seed the grid lacks is an error."""
+    for wanted, kind, present in ((agents, "agent", {run.agent for run in runs}), (seeds, "seed", {run.seed for run in runs})):
+        missing = sorted(set(wanted or ()) - present)
+        if missing:
+            raise ValueError(
+                f"The grid has no {kind} {', '.join(map(str, missing))}; its {kind}s are {', '.join(map(str, sorted(present)))}."
+            )
+    return [run for run in runs if (agents is None or run.agent in agents) and (seeds is None or run.seed in seeds)]
 
 
 def _announce(index: int, total: int, status: dict[str, Any]) -> dict[str, Any]:

@@ -141,6 +141,8 @@ def build_parser() -> argparse.ArgumentParser:
     campaign.add_argument("--workers", type=int, default=1, help="runs at once on a local Ray (1: in this process, no Ray)")
     campaign.add_argument("--address", help="join this Ray cluster (e.g. auto or ray://host:10001) instead")
     campaign.add_argument("--cpus-per-run", type=int, default=1, help="CPUs (torch threads) per run")
+    campaign.add_argument("--agents", nargs="+", metavar="NAME", help="run only these of the grid's agents")
+    campaign.add_argument("--seeds", nargs="+", type=int, metavar="SEED", help="run only these of the grid's seeds")
     summary = stages.add_parser("report", help="learning curves (PNG) and a table with rliable intervals of a campaign")
     summary.add_argument("campaigns", nargs="+", help="campaign folders of `bench run` (several: their runs pooled)")
     summary.add_argument("-o", "--output", help="folder for report.md and curves.png (default: the first campaign's)")
