@@ -236,12 +236,15 @@ def run_campaign(
 
 def select_runs(runs: list[RunSpec], agents: Sequence[str] | None, seeds: Sequence[int] | None) -> list[RunSpec]:
     """The runs of ``agents`` and ``seeds`` (None: every one); a name or seed the grid lacks is an error."""
-    for wanted, kind, present in ((agents, "agent", {run.agent for run in runs}), (seeds, "seed", {run.seed for run in runs})):
+    checks: list[tuple[Sequence[Any] | None, str, set[Any]]] = [
+        (agents, "agent", {run.agent for run in runs}),
+        (seeds, "seed", {run.seed for run in runs}),
+    ]
+    for wanted, kind, present in checks:
         missing = sorted(set(wanted or ()) - present)
         if missing:
-            raise ValueError(
-                f"The grid has no {kind} {', '.join(map(str, missing))}; its {kind}s are {', '.join(map(str, sorted(present)))}."
-            )
+            listed = ", ".join(map(str, sorted(present)))
+            raise ValueError(f"The grid has no {kind} {', '.join(map(str, missing))}; its {kind}s are {listed}.")
     return [run for run in runs if (agents is None or run.agent in agents) and (seeds is None or run.seed in seeds)]
 
 

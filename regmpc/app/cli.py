@@ -101,6 +101,17 @@ def build_parser() -> argparse.ArgumentParser:
     imagination.add_argument("--seed", type=int, default=0)
     imagination.add_argument("-o", "--output", default="imagination_vs_reality.png")
     imagination.add_argument("--trusted", action="store_true", help="allow a file that holds pickled objects")
+    optimisation = figures.add_parser(
+        "optimisation", help="imagined vs real return as CEM and Adam optimise one plan, with and without the DAE (Fig. 3)"
+    )
+    optimisation.add_argument("path", help="saved RegularizedMPC (.zip) with a regulariser")
+    optimisation.add_argument("--env", required=True)
+    optimisation.add_argument("--step", type=int, default=50, help="time step of the episode to plan from")
+    optimisation.add_argument("--seed", type=int, default=0)
+    optimisation.add_argument("--iterations", type=int, default=50, help="iterations of each optimiser")
+    optimisation.add_argument("-o", "--output", default="optimisation.png")
+    optimisation.add_argument("--json", help="also write the traces here")
+    optimisation.add_argument("--trusted", action="store_true", help="allow a file that holds pickled objects")
     diagnostics = figures.add_parser("diagnostics", help="per-episode model errors, reward error, penalty and planner gain")
     diagnostics.add_argument("source", help="a saved RegularizedMPC (.zip) or a regmpc bench run folder")
     diagnostics.add_argument("-o", "--output", default="diagnostics.png")

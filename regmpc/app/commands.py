@@ -226,6 +226,17 @@ def command_plot(args: argparse.Namespace) -> None:
 
         history = episode_history(args.source, trusted=args.trusted)
         written = plot_diagnostics(history, args.output, f"diagnostics of {args.source}")
+    elif args.figure == "optimisation":
+        from regmpc.app.optimisation_plot import plot_optimisation, shipped_planners, trace_optimisation
+        from regmpc.common.archive import atomic_destination
+
+        agent = load_agent(args.path, "regmpc", trusted=args.trusted)
+        planners = shipped_planners(args.env, args.iterations)
+        traces = trace_optimisation(agent, make_env(args.env), planners, args.step, args.seed)
+        written = plot_optimisation(traces, args.output, f"{args.env}, {args.path}, step {args.step}")
+        if args.json:
+            with atomic_destination(pathlib.Path(args.json)) as temporary:
+                temporary.write_text(json.dumps([trace.as_dict() for trace in traces], indent=1))
     else:
         agent = load_agent(args.path, "regmpc", trusted=args.trusted)
         results = plots.imagination_vs_reality(agent, make_env(args.env), args.step, args.seed)
