@@ -23,7 +23,8 @@ class CEMPlanner(Planner):
     :param n_elites: best candidates the distribution is refitted to.
     :param iterations: CEM iterations.
     :param momentum: weight of the old distribution in each update (PETS's alpha = 0.1).
-    :param min_variance: stop early once every coordinate's variance is below this.
+    :param min_variance: stop early once every coordinate's variance is below this (on the CPU; on
+        an accelerator every iteration runs, since the check would wait for the device each time).
     :param initial_std: initial sampling std; default a quarter of the bounds' width.
     """
 
@@ -67,8 +68,9 @@ class CEMPlanner(Planner):
         noise = torch.empty((n_problems, self.population_size, *mean.shape[1:]), dtype=mean.dtype, device=mean.device)
         ever_succeeded = torch.zeros(n_problems, dtype=torch.bool, device=mean.device)
         iteration_best = []
+        stop_early = mean.device.type == "cpu"
         for _ in range(self.iterations):
-            if float(var.max()) < self.min_variance:
+            if stop_early and float(var.max()) < self.min_variance:
                 break
             constrained_var = torch.minimum(torch.minimum((mean - low) ** 2, (high - mean) ** 2) / 4, var)
             torch.nn.init.trunc_normal_(noise, 0.0, 1.0, -2.0, 2.0, generator=generator)
