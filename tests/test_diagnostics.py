@@ -30,6 +30,9 @@ def test_every_planned_episode_says_how_the_model_reward_and_penalty_did(tmp_pat
         for key in ("model_error_1", "model_error_5", "model_error_10", "model_error_30", "penalty_executed", "planning_gain"):
             assert math.isfinite(row[key]) and (key == "planning_gain" or row[key] >= 0), (key, row)
         assert row["reward_error"] < 1e-3  # Pendulum's registered reward is exact
+        for k in (1, 5, 10, 30):
+            per_obs = row[f"model_error_{k}_per_obs"]
+            assert len(per_obs) == 3 and np.isclose(np.mean(per_obs), row[f"model_error_{k}"], rtol=1e-5)
     path = tmp_path / "agent.zip"
     agent.save(path)
     assert main(["plot", "diagnostics", str(path), "-o", str(tmp_path / "diagnostics.png")]) == 0
@@ -49,6 +52,8 @@ def test_a_learned_reward_is_diagnosed_by_the_model_and_errors_follow_the_horizo
     spread = torch.cat([episode["observations"], episode["next_observations"][-1:]]).var(0)
     expected = float((((predicted - episode["next_observations"]) ** 2) / spread).mean())
     assert np.isclose(result["model_error_1"], expected, rtol=1e-5)
+    per_obs = (((predicted - episode["next_observations"]) ** 2) / spread).mean(0)
+    assert np.allclose(result["model_error_1_per_obs"], per_obs.tolist(), rtol=1e-5)
 
 
 def test_the_diagnostics_command_refuses_a_folder_without_history(tmp_path, capsys):

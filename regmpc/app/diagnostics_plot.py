@@ -21,6 +21,36 @@ PANELS = (
 )
 
 
+PER_OBSERVATION_STEPS = 10
+
+
+def _per_observation_panel(axis: Any, history: list[dict[str, Any]], episodes: np.ndarray, k: int) -> None:
+    """The model's k-step error per observation dimension (rows) and episode (columns), log colours."""
+    from matplotlib.colors import LogNorm
+
+    axis.set_title(f"model's {k}-step error per observation", fontsize=10)
+    key = f"model_error_{k}_per_obs"
+    rows = [row.get(key) for row in history]
+    width = max((len(values) for values in rows if values), default=0)
+    if width == 0:
+        axis.text(0.5, 0.5, "not measured in this run", ha="center", va="center", transform=axis.transAxes)
+        return
+    grid = np.array([values if values else [np.nan] * width for values in rows], dtype=float).T
+    positive = grid[np.isfinite(grid) & (grid > 0)]
+    norm = LogNorm(vmin=max(positive.min(), 1e-4), vmax=max(positive.max(), 1e-3)) if positive.size else None
+    image = axis.imshow(
+        np.clip(grid, 1e-4, None),
+        aspect="auto",
+        origin="lower",
+        norm=norm,
+        cmap="viridis",
+        extent=(episodes[0] - 0.5, episodes[-1] + 0.5, -0.5, width - 0.5),
+    )
+    axis.figure.colorbar(image, ax=axis, label="MSE / variance")
+    axis.set_xlabel("training episode")
+    axis.set_ylabel("observation index", fontsize=8)
+
+
 def episode_history(source: str | pathlib.Path, trusted: bool = False) -> list[dict[str, Any]]:
     """The per-episode rows of a run: a saved RegularizedMPC (.zip) or a ``regmpc bench`` run folder."""
     source = pathlib.Path(source)
@@ -41,8 +71,10 @@ def plot_diagnostics(history: list[dict[str, Any]], path: str | pathlib.Path, ti
     if not history:
         raise ValueError("The run has no finished episode to draw.")
     episodes = np.array([row["episode"] for row in history])
-    figure, axes = new_figure(2, 3, size=(14.0, 7.0))
-    for axis, (name, keys, unit) in zip(axes.ravel(), PANELS):
+    figure, axes = new_figure(2, 4, size=(18.0, 7.0))
+    _per_observation_panel(axes[0, 3], history, episodes, PER_OBSERVATION_STEPS)
+    axes[1, 3].set_axis_off()
+    for axis, (name, keys, unit) in zip([*axes[:, :3].ravel()], PANELS):
         for key in keys:
             values = np.array([row.get(key, np.nan) for row in history], dtype=float)
             if np.isfinite(values).any():

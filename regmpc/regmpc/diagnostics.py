@@ -14,21 +14,23 @@ PREDICTION_STEPS = (1, 5, 10, 30)
 
 
 @torch.no_grad()
-def episode_diagnostics(policy: MPCPolicy, episode: dict[str, torch.Tensor]) -> dict[str, float]:
+def episode_diagnostics(policy: MPCPolicy, episode: dict[str, torch.Tensor]) -> dict[str, float | list[float]]:
     """Diagnostics of one real episode (``observations`` (T, O), ``actions`` (T, A) scaled,
     ``next_observations`` (T, O), ``rewards`` (T,)):
 
     - ``model_error_<k>``: the model's k-step open-loop prediction from every step with k real
       steps after it, on the episode's own actions, as mean squared error per observation in
       units of that observation's variance over the episode (1.0: no better than its mean);
-      PETS's ensemble predicts with its members' mean, a recurrent model from a fresh state.
+      PETS's ensemble predicts with its members' mean, a recurrent model from a fresh state;
+      ``model_error_<k>_per_obs`` the same per observation dimension (O values; their mean is
+      ``model_error_<k>``), to see which part of the state the model loses first.
     - ``reward_error``: RMS error of the reward function (or the model's learned reward, one
       step ahead) on the episode's transitions, over the standard deviation of its rewards.
     - ``penalty_executed``: the regulariser's mean penalty per window along the executed episode.
     """
     obs, actions, next_obs, rewards = (episode[key] for key in ("observations", "actions", "next_observations", "rewards"))
     steps = len(obs)
-    result: dict[str, float] = {}
+    result: dict[str, float | list[float]] = {}
     spread = torch.cat([obs, next_obs[-1:]]).var(0).clamp_min(1e-8)
     path = torch.cat([obs, next_obs[-1:]])  # o_0 .. o_T
     for k in PREDICTION_STEPS:
@@ -40,7 +42,9 @@ def episode_diagnostics(policy: MPCPolicy, episode: dict[str, torch.Tensor]) -> 
         for offset in range(k):
             predicted, reward = step(predicted, actions[offset : offset + starts])
             learned_reward = reward if offset == 0 else learned_reward
-        result[f"model_error_{k}"] = float((((predicted - path[k : k + starts]) ** 2) / spread).mean())
+        per_obs = (((predicted - path[k : k + starts]) ** 2) / spread).mean(0)
+        result[f"model_error_{k}"] = float(per_obs.mean())
+        result[f"model_error_{k}_per_obs"] = per_obs.tolist()
         if k == 1 and policy.settings.reward_fn is None and learned_reward is not None:
             result["reward_error"] = _relative_rms(learned_reward, rewards)
     if policy.settings.reward_fn is not None:

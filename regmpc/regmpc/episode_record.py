@@ -18,7 +18,7 @@ class EpisodeRecord:
     into a row of ``episode_history``."""
 
     _episode_log: list[dict[str, list[float]]]
-    episode_history: list[dict[str, float]]
+    episode_history: list[dict[str, Any]]
     last_fit_metrics: dict[str, float]
     n_model_fits: int
     num_timesteps: int
@@ -55,10 +55,10 @@ class EpisodeRecord:
     def _record_episode(self, log: dict[str, list[float]], env_index: int) -> None:
         """Log a finished episode's statistics (see ``reporting.episode_row``) and, once a model
         planned it, how that model did on it (``diagnostics.episode_diagnostics``); kept in ``episode_history``."""
-        row = episode_row(
+        row: dict[str, Any] = episode_row(
             log, self.policy.settings.horizon, self.num_timesteps, len(self.episode_history) + 1, self.n_model_fits
         )
-        diagnostics = {}
+        diagnostics: dict[str, float | list[float]] = {}
         if self.n_model_fits > 0 and self.replay_buffer is not None:
             diagnostics = episode_diagnostics(self.policy, self.replay_buffer.latest_episode(env_index))
         row.update(diagnostics)
@@ -68,5 +68,5 @@ class EpisodeRecord:
             if key in row:
                 self.logger.record(f"rollout/{key}", row[key])
         for key in [*diagnostics, "planning_gain"]:
-            if key in row:
+            if key in row and not isinstance(row[key], list):  # the per-observation lists stay in episode_history
                 self.logger.record(f"diagnostics/{key}", row[key])

@@ -175,7 +175,7 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
         setattr(self, ARCHIVE_MARKER, __version__)
         self.n_model_fits = 0
         self.last_fit_metrics: dict[str, float] = {}
-        self.episode_history: list[dict[str, float]] = []  # one row per finished training episode
+        self.episode_history: list[dict[str, Any]] = []  # one row per finished training episode
         # Seconds spent planning and fitting since this object was made (or loaded); what a benchmark splits a run into.
         self.seconds_spent = {"planning": 0.0, "model_fit": 0.0, "regularizer_fit": 0.0}
         self.env_id: str | None = None
