@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import torch
@@ -9,6 +10,17 @@ import torch
 from regmpc.planning.base import Planner, fall_back_where_failed, finite_or_minus_inf, stack_or_empty
 from regmpc.planning.objective import Objective
 from regmpc.planning.registry import register_planner
+
+_TWO_SIGMA = math.erf(2.0 / math.sqrt(2.0))  # P(|z| < 2) = 2 * Phi(2) - 1
+
+
+def truncated_normal_(noise: torch.Tensor, generator: torch.Generator | None = None) -> torch.Tensor:
+    """Fill ``noise`` in place with standard normal draws truncated to [-2, 2], by inverting the
+    normal CDF on uniform draws: one random pass and no host synchronisation, where
+    ``torch.nn.init.trunc_normal_`` (which regmpc drew with before 0.4) redraws rejected values in
+    rounds and asks the device whether any are left after each."""
+    noise.uniform_(-_TWO_SIGMA, _TWO_SIGMA, generator=generator).erfinv_().mul_(math.sqrt(2.0))
+    return noise.clamp_(-2.0, 2.0)  # erfinv's rounding at the ends
 
 
 @register_planner("cem")
@@ -73,7 +85,7 @@ class CEMPlanner(Planner):
             if stop_early and float(var.max()) < self.min_variance:
                 break
             constrained_var = torch.minimum(torch.minimum((mean - low) ** 2, (high - mean) ** 2) / 4, var)
-            torch.nn.init.trunc_normal_(noise, 0.0, 1.0, -2.0, 2.0, generator=generator)
+            truncated_normal_(noise, generator)
             candidates = (mean.unsqueeze(1) + constrained_var.sqrt().unsqueeze(1) * noise).clamp_(low, high)
             returns, _ = objective(candidates)
             elite_returns, elite_index = finite_or_minus_inf(returns).topk(self.n_elites, dim=1)

@@ -163,3 +163,16 @@ def test_sampling_planners_survive_non_finite_candidates(planner, caplog):
     plan, info = planner.plan(half_nan, torch.zeros(2, 4, 1), LOW, HIGH)
     assert torch.isfinite(plan).all() and not info["failed"].any()
     assert (plan[:, 0, 0] <= 0.8).all()  # built from finite candidates only
+
+
+def test_cems_noise_is_the_standard_normal_truncated_at_two_and_follows_the_generator():
+    from regmpc.planning.cem import truncated_normal_
+
+    draws = truncated_normal_(torch.empty(200_000), torch.Generator().manual_seed(0))
+    assert draws.abs().max() <= 2.0
+    # The standard normal truncated to [-2, 2]: mean 0, variance 1 - 4 phi(2) / (2 Phi(2) - 1) = 0.7737.
+    assert abs(float(draws.mean())) < 0.005 and abs(float(draws.var()) - 0.7737) < 0.005
+    inside_one = float((draws.abs() < 1).float().mean())
+    assert abs(inside_one - 0.6827 / 0.9545) < 0.005
+    again = truncated_normal_(torch.empty(200_000), torch.Generator().manual_seed(0))
+    assert torch.equal(draws, again)
