@@ -113,3 +113,11 @@ def test_auto_computes_small_batches_in_float32():
     with torch.no_grad():
         torch.testing.assert_close(auto(obs[:99], action[:99]), exact(obs[:99], action[:99]), rtol=0, atol=0)
         assert not torch.equal(auto(obs[:100], action[:100]), exact(obs[:100], action[:100]))
+
+
+def test_auto_on_a_cuda_device_is_bfloat16_where_the_card_supports_it(monkeypatch):
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: True)
+    monkeypatch.setattr(torch.cuda, "is_bf16_supported", lambda *args, **kwargs: True)
+    assert resolve_planning_dtype("auto", "cuda") == Precision(torch.bfloat16)
+    monkeypatch.setattr(torch.cuda, "is_bf16_supported", lambda *args, **kwargs: False)
+    assert resolve_planning_dtype("auto", "cuda:0") == FLOAT32

@@ -176,3 +176,15 @@ def test_cems_noise_is_the_standard_normal_truncated_at_two_and_follows_the_gene
     assert abs(inside_one - 0.6827 / 0.9545) < 0.005
     again = truncated_normal_(torch.empty(200_000), torch.Generator().manual_seed(0))
     assert torch.equal(draws, again)
+
+
+def test_cems_iterations_never_read_a_value_back_from_the_device(monkeypatch):
+    # Meta tensors have shapes but no values: any host read (float(), .item(), bool()) inside the
+    # iterations raises. The check for failed rows after them is the planning step's one read.
+    from regmpc.planning import cem
+
+    monkeypatch.setattr(cem, "fall_back_where_failed", lambda plan, initial, failed: (plan, failed))
+    low, high = -torch.ones(2, device="meta"), torch.ones(2, device="meta")
+    planner = CEMPlanner(population_size=20, n_elites=4, iterations=3)
+    plan, info = planner.plan(lambda a: (-(a**2).sum((-1, -2)), {}), torch.zeros(1, 5, 2, device="meta"), low, high)
+    assert plan.device.type == "meta" and info["iteration_best"].shape == (3, 1)  # no early stop off the CPU
