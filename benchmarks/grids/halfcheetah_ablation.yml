@@ -19,5 +19,8 @@ agents:
   adam_dae_noise0.1: {algo: regmpc_adam, settings: {noise_type: normal, noise_std: 0.1}}
   # More optimisation per step.
   adam_dae_iters20: {algo: regmpc_adam, settings: {planner_kwargs: {iterations: 20, learning_rate: 0.1}}}
-  # The penalty weight, the paper's most important setting, a third of the shipped one.
+  # The penalty weight, the paper's most important setting: Fig. 3 (BENCHMARKS.md) shows Adam still
+  # exploiting the 5-episode model at alpha 1 (imagined 86 against real 11), so three times the shipped one,
+  adam_dae_alpha3: {algo: regmpc_adam, settings: {reg_weight: 3.0}}
+  # and a third of it.
   adam_dae_alpha0.3: {algo: regmpc_adam, settings: {reg_weight: 0.3}}
