@@ -52,7 +52,7 @@ def test_a_second_call_runs_only_what_is_missing(campaign, tmp_path, capsys):
     assert {run for run in after if after[run] != before.get(run)} == {"Pendulum-v1/sac/seed0"}
 
 
-def test_agents_and_seeds_pick_part_of_a_grid_and_a_name_it_lacks_is_refused(tmp_path, capsys):
+def test_agents_seeds_and_tasks_pick_part_of_a_grid_and_a_name_it_lacks_is_refused(tmp_path, capsys):
     out = tmp_path / "part"
     assert main(["bench", "run", str(SMOKE), "--out", str(out), "--agents", "sac", "td3", "--seeds", "0"]) == 0
     assert set(results(out)) == {"Pendulum-v1/sac/seed0", "Pendulum-v1/td3/seed0"}
@@ -61,6 +61,8 @@ def test_agents_and_seeds_pick_part_of_a_grid_and_a_name_it_lacks_is_refused(tmp
     assert "The grid has no agent sacc; its agents are adam, cem_dae, ddpg, pets, sac, td3." in capsys.readouterr().err
     assert main(["bench", "run", str(SMOKE), "--out", str(out), "--seeds", "3"]) == 2
     assert "The grid has no seed 3; its seeds are 0." in capsys.readouterr().err
+    assert main(["bench", "run", str(SMOKE), "--out", str(out), "--tasks", "Pendulum-v2"]) == 2
+    assert "The grid has no task Pendulum-v2; its tasks are Pendulum-v1." in capsys.readouterr().err
 
 
 def test_the_report_tabulates_and_draws_every_complete_run(campaign, capsys):

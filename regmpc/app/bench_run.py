@@ -209,6 +209,7 @@ def run_campaign(
     cpus_per_run: int = 1,
     agents: Sequence[str] | None = None,
     seeds: Sequence[int] | None = None,
+    tasks: Sequence[str] | None = None,
 ) -> list[dict[str, Any]]:
     """Every run of ``grid`` not yet complete in ``out``: in this process one after another
     (``workers=1``, no ``address``), else as Ray tasks of ``cpus_per_run`` CPUs each on a local Ray
@@ -216,11 +217,12 @@ def run_campaign(
 
     :param agents: run only these of the grid's agents (None: all).
     :param seeds: run only these seeds (None: all the grid names).
+    :param tasks: run only these tasks (None: all).
     :return: the status of every run this call attempted.
     """
     if workers < 1 or cpus_per_run < 1:
         raise ValueError(f"--workers and --cpus-per-run must be at least 1, got {workers} and {cpus_per_run}.")
-    runs, out = select_runs(load_grid(grid), agents, seeds), pathlib.Path(out)
+    runs, out = select_runs(load_grid(grid), agents, seeds, tasks), pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     with atomic_destination(out / "grid.yml") as temporary:  # the report lists what the grid asked for
         temporary.write_text(pathlib.Path(grid).read_text())
@@ -234,18 +236,30 @@ def run_campaign(
     return _run_on_ray(pending, out, workers, address, cpus_per_run, _announce)
 
 
-def select_runs(runs: list[RunSpec], agents: Sequence[str] | None, seeds: Sequence[int] | None) -> list[RunSpec]:
-    """The runs of ``agents`` and ``seeds`` (None: every one); a name or seed the grid lacks is an error."""
+def select_runs(
+    runs: list[RunSpec],
+    agents: Sequence[str] | None = None,
+    seeds: Sequence[int] | None = None,
+    tasks: Sequence[str] | None = None,
+) -> list[RunSpec]:
+    """The runs of ``agents``, ``seeds`` and ``tasks`` (None: every one); one the grid lacks is an error."""
     checks: list[tuple[Sequence[Any] | None, str, set[Any]]] = [
         (agents, "agent", {run.agent for run in runs}),
         (seeds, "seed", {run.seed for run in runs}),
+        (tasks, "task", {run.task for run in runs}),
     ]
     for wanted, kind, present in checks:
         missing = sorted(set(wanted or ()) - present)
         if missing:
             listed = ", ".join(map(str, sorted(present)))
             raise ValueError(f"The grid has no {kind} {', '.join(map(str, missing))}; its {kind}s are {listed}.")
-    return [run for run in runs if (agents is None or run.agent in agents) and (seeds is None or run.seed in seeds)]
+    return [
+        run
+        for run in runs
+        if (agents is None or run.agent in agents)
+        and (seeds is None or run.seed in seeds)
+        and (tasks is None or run.task in tasks)
+    ]
 
 
 def _announce(index: int, total: int, status: dict[str, Any]) -> dict[str, Any]:

@@ -154,6 +154,7 @@ def build_parser() -> argparse.ArgumentParser:
     campaign.add_argument("--cpus-per-run", type=int, default=1, help="CPUs (torch threads) per run")
     campaign.add_argument("--agents", nargs="+", metavar="NAME", help="run only these of the grid's agents")
     campaign.add_argument("--seeds", nargs="+", type=int, metavar="SEED", help="run only these of the grid's seeds")
+    campaign.add_argument("--tasks", nargs="+", metavar="ENV_ID", help="run only these of the grid's tasks")
     summary = stages.add_parser("report", help="learning curves (PNG) and a table with rliable intervals of a campaign")
     summary.add_argument("campaigns", nargs="+", help="campaign folders of `bench run` (several: their runs pooled)")
     summary.add_argument("-o", "--output", help="folder for report.md and curves.png (default: the first campaign's)")

@@ -166,7 +166,9 @@ def command_bench(args: argparse.Namespace) -> None:
         return
     from regmpc.app.bench_run import run_campaign
 
-    statuses = run_campaign(args.grid, args.out, args.workers, args.address, args.cpus_per_run, args.agents, args.seeds)
+    statuses = run_campaign(
+        args.grid, args.out, args.workers, args.address, args.cpus_per_run, args.agents, args.seeds, args.tasks
+    )
     failed = [status["run_id"] for status in statuses if status["status"] != "done"]
     if failed:
         raise ValueError(f"{len(failed)} run(s) failed twice: {', '.join(failed)}; the errors are in {args.out}/failures/.")
