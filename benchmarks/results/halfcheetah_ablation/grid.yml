@@ -2,22 +2,37 @@
 # the shipped settings (zoo_configs/regmpc_adam.yml: horizon 30, 10 Adam iterations at lr 0.1, 200
 # epochs, alpha 1.0, DAE noise 0.2), on the exact-reward cheetah (regmpc/HalfCheetahDisplacement-v5),
 # 10 episodes, seed 0. The unchanged baseline is adam_dae of halfcheetah_reward.yml (same task,
-# settings and seed); report them together:
-#   regmpc bench report benchmarks/results/halfcheetah_reward benchmarks/results/halfcheetah_ablation -o DIR
+# settings and seed). What helps there is tried on HalfCheetah-v5 itself for 3 seeds, beside
+# halfcheetah.yml's adam_dae. Report them together:
+#   regmpc bench report benchmarks/results/halfcheetah benchmarks/results/halfcheetah_reward \
+#       benchmarks/results/halfcheetah_ablation -o DIR
 #
 #   regmpc bench run benchmarks/grids/halfcheetah_ablation.yml --out benchmarks/results/halfcheetah_ablation
 seeds: [0]
 eval_episodes: 1
 tasks:
   regmpc/HalfCheetahDisplacement-v5: {timesteps: 10000}
+  HalfCheetah-v5: {timesteps: 10000}
 agents:
   # Adam's step: its last iteration stopped improving on its first from episode 7 (diagnostics).
-  adam_dae_lr0.03: {algo: regmpc_adam, settings: {planner_kwargs: {iterations: 10, learning_rate: 0.03}}}
+  adam_dae_lr0.03:
+    algo: regmpc_adam
+    settings: {planner_kwargs: {iterations: 10, learning_rate: 0.03}}
+    tasks: [regmpc/HalfCheetahDisplacement-v5]
   # The model's 30-step error is at the observations' own variance: plan only as far as it predicts.
-  adam_dae_h15: {algo: regmpc_adam, settings: {horizon: 15}}
+  adam_dae_h15: {algo: regmpc_adam, settings: {horizon: 15}, seeds: [0, 1, 2]}
   # Exploration: the paper's appendix finds noise on the executed actions helps.
-  adam_dae_noise0.1: {algo: regmpc_adam, settings: {noise_type: normal, noise_std: 0.1}}
+  adam_dae_noise0.1:
+    algo: regmpc_adam
+    settings: {noise_type: normal, noise_std: 0.1}
+    tasks: [regmpc/HalfCheetahDisplacement-v5]
   # More optimisation per step.
-  adam_dae_iters20: {algo: regmpc_adam, settings: {planner_kwargs: {iterations: 20, learning_rate: 0.1}}}
-  # The penalty weight, the paper's most important setting, a third of the shipped one.
-  adam_dae_alpha0.3: {algo: regmpc_adam, settings: {reg_weight: 0.3}}
+  adam_dae_iters20:
+    algo: regmpc_adam
+    settings: {planner_kwargs: {iterations: 20, learning_rate: 0.1}}
+    tasks: [regmpc/HalfCheetahDisplacement-v5]
+  # The penalty weight, the paper's most important setting: Fig. 3 (BENCHMARKS.md) shows Adam still
+  # exploiting the 5-episode model at alpha 1 (imagined 86 against real 11), so three times the
+  # shipped one, and a third of it.
+  adam_dae_alpha3: {algo: regmpc_adam, settings: {reg_weight: 3.0}, tasks: [regmpc/HalfCheetahDisplacement-v5]}
+  adam_dae_alpha0.3: {algo: regmpc_adam, settings: {reg_weight: 0.3}, tasks: [regmpc/HalfCheetahDisplacement-v5]}
