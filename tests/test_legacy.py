@@ -26,11 +26,7 @@ def test_archives_saved_by_0_1_load_and_plan_as_they_did(name, monkeypatch):
     # Saved by regmpc 0.1 (one of each planner, regulariser and model kind), with the actions that
     # version planned from OBS after torch.manual_seed(123): the same code path gives the same numbers.
     # CEM has drawn its noise by inverting the CDF since 0.4; with 0.1's sampler put back, its draws too.
-    monkeypatch.setattr(
-        cem,
-        "truncated_normal_",
-        lambda noise, generator=None: torch.nn.init.trunc_normal_(noise, 0, 1, -2, 2, generator=generator),
-    )
+    monkeypatch.setattr(cem, "truncated_normal_", rejection_sampled_normal_)
     cls = PETS if name.startswith("pets") else RegularizedMPC
     with pytest.raises(ValueError, match=r"pickled.*trusted=True"):
         cls.load(DATA / f"regmpc_0.1_{name}.zip")

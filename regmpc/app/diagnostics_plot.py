@@ -74,7 +74,7 @@ def plot_diagnostics(history: list[dict[str, Any]], path: str | pathlib.Path, ti
     figure, axes = new_figure(2, 4, size=(18.0, 7.0))
     _per_observation_panel(axes[0, 3], history, episodes, PER_OBSERVATION_STEPS)
     axes[1, 3].set_axis_off()
-    for axis, (name, keys, unit) in zip([*axes[:, :3].ravel()], PANELS):
+    for axis, (name, keys, unit) in zip(axes[:, :3].ravel(), PANELS):
         for key in keys:
             values = np.array([row.get(key, np.nan) for row in history], dtype=float)
             if np.isfinite(values).any():
