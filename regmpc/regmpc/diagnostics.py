@@ -7,12 +7,15 @@ from typing import TYPE_CHECKING
 
 import torch
 
+from regmpc.common.denormals import flush_denormals
+
 if TYPE_CHECKING:
     from regmpc.regmpc.policies import MPCPolicy
 
 PREDICTION_STEPS = (1, 5, 10, 30)
 
 
+@flush_denormals()
 @torch.no_grad()
 def episode_diagnostics(policy: MPCPolicy, episode: dict[str, torch.Tensor]) -> dict[str, float | list[float]]:
     """Diagnostics of one real episode (``observations`` (T, O), ``actions`` (T, A) scaled,

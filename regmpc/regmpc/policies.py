@@ -1,5 +1,7 @@
 """The MPC policy: builds the dynamics model, the regulariser and the planner from its settings, and
-plans at every call. ``predict``'s state is packed by :mod:`regmpc.regmpc.plan_state`."""
+plans at every call. ``predict``'s state is packed by :mod:`regmpc.regmpc.plan_state`. Fitting and
+planning flush subnormal floats to zero (:mod:`regmpc.common.denormals`): on a CPU they would slow
+a product a hundredfold, and the SiLU networks make them."""
 
 from __future__ import annotations
 
@@ -14,6 +16,7 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 
 from regmpc.common.buffers import EpisodeReplayBuffer
+from regmpc.common.denormals import flush_denormals
 from regmpc.common.types import History, RewardFn, TerminationFn
 from regmpc.models import Dynamics, WindowRegularizer, make_dynamics, make_regularizer
 from regmpc.models.frozen import resolve_planning_dtype
@@ -149,6 +152,7 @@ class MPCPolicy(BasePolicy):
         )
         return ParticleObjective(objective, settings.n_particles) if settings.n_particles > 1 else objective
 
+    @flush_denormals()
     def plan(
         self,
         obs: torch.Tensor,
@@ -191,6 +195,7 @@ class MPCPolicy(BasePolicy):
         )
         return plan, info
 
+    @flush_denormals()
     def predict(  # type: ignore[override]
         self,
         observation: np.ndarray,
@@ -232,6 +237,7 @@ class MPCPolicy(BasePolicy):
         return plan[:, 0]
 
     # ----------------------------------------------------------------------------- learning
+    @flush_denormals()
     def fit(
         self,
         replay_buffer: EpisodeReplayBuffer,
