@@ -40,7 +40,8 @@ def _openmp_parallel() -> Callable[[Callable[[], None]], None] | None:
         maps = pathlib.Path("/proc/self/maps").read_text()
     except OSError:
         return None
-    paths = {line.split()[-1] for line in maps.splitlines() if any(name in line for name in _OPENMP_LIBRARIES)}
+    mapped = (line[line.index("/") :] for line in maps.splitlines() if "/" in line)  # a path may hold spaces
+    paths = {path for path in mapped if any(name in path.rsplit("/", 1)[-1] for name in _OPENMP_LIBRARIES)}
     for path in sorted(paths):
         try:
             library = ctypes.CDLL(path)  # the copy already loaded: the pool is the one torch uses
