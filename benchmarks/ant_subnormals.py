@@ -10,6 +10,7 @@ subnormals to zero while it fits and plans (regmpc.common.denormals); ``--no-flu
 off to see what it prevents (with flushing on, the counts are zero by construction).
 
     python benchmarks/ant_subnormals.py --episodes 9 [--no-flush] [--json out.json]
+    python benchmarks/ant_subnormals.py --plot out.png run.json [run.json ...]   # seconds and shares per episode
 """
 
 from __future__ import annotations
@@ -121,13 +122,45 @@ class EpisodeReport(BaseCallback):
         return True
 
 
+def plot(out: str, paths: list[str]) -> None:
+    """Seconds per episode and the subnormal share of sampled products, one line per run file."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figure, (seconds_axis, share_axis) = plt.subplots(1, 2, figsize=(11, 4))
+    for path in paths:
+        with open(path) as file:
+            run = json.load(file)
+        rows = run["episodes"][1:]  # the first is random actions: nothing fitted or planned
+        label = "flush to zero" if run["flush_denormal"] else "no flush"
+        episodes = [row["episode"] for row in rows]
+        fitting = [row["model_fit_s"] + row["regularizer_fit_s"] for row in rows]
+        seconds_axis.plot(episodes, fitting, "o-", label=f"{label}: fitting")
+        seconds_axis.plot(episodes, [row["planning_s"] for row in rows], "s--", label=f"{label}: planning")
+        if not run["flush_denormal"]:
+            for part, marker in (("plan", "s--"), ("fit", "o-")):
+                share_axis.semilogy(episodes, [max(row[f"{part}_subnormal_share"], 1e-12) for row in rows], marker, label=part)
+    seconds_axis.set(xlabel="episode", ylabel="seconds in the episode", title="AntGear30 Adam + DAE, seed 0, 1 thread")
+    share_axis.set(xlabel="episode", ylabel="subnormal share of product inputs", title="without flushing (1e-12: none seen)")
+    seconds_axis.legend(fontsize=8)
+    share_axis.legend(fontsize=8)
+    figure.tight_layout()
+    figure.savefig(out, dpi=110)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--episodes", type=int, default=9)
     parser.add_argument("--no-flush", action="store_true", help="without the agent's flush-to-zero (regmpc < 0.4.1)")
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--json")
+    parser.add_argument("--plot", nargs="+", metavar=("PNG", "JSON"), help="draw runs' JSON files into PNG instead")
     args = parser.parse_args()
+    if args.plot:
+        plot(args.plot[0], args.plot[1:])
+        return
     torch.set_num_threads(args.threads)
     if args.no_flush:
         denormals._run_on_torch_threads = lambda function: None  # the flags stay as they are: off

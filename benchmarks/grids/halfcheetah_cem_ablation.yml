@@ -20,3 +20,8 @@ agents:
     settings: {model_epochs: 200, reg_weight: 1.0, regularizer_kwargs: {noise_std: 0.2}}
   # The model alone: twice the fitting.
   cem_dae_epochs200: {algo: regmpc, settings: {model_epochs: 200}}
+  # The search's reach: CEM samples with std 0.5 around the warm start (a quarter of the bounds'
+  # width), and selecting 50 of 500 candidates by a model's score picks the ones the model
+  # overrates most (imagined 43-58, real -2 to 5); half the spread keeps it nearer the data, as
+  # Adam's small steps from the warm start do.
+  cem_dae_std0.25: {algo: regmpc, settings: {planner_kwargs: {population_size: 500, n_elites: 50, iterations: 5, initial_std: 0.25}}}
