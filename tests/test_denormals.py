@@ -58,7 +58,7 @@ def test_the_agent_fits_and_plans_flushing_and_leaves_the_setting_as_it_was():
 
     def reward(obs, action, next_obs):
         seen["reward"].append(flushing_on_this_thread())
-        return -(next_obs[..., 0] - 1.0) ** 2
+        return -((next_obs[..., 0] - 1.0) ** 2)
 
     env = gym.make("Pendulum-v1", max_episode_steps=20)
     agent = RegularizedMPC(
