@@ -1,0 +1,27 @@
+# Issue 16: why CEM + DAE learns HalfCheetah-v5 so much more slowly than Adam + DAE. The shipped CEM
+# settings (zoo_configs/regmpc.yml, the paper's Table 3: 100 epochs, alpha 2.0, DAE noise 0.1) differ
+# from Adam's (200 epochs, alpha 1.0, DAE noise 0.2) in the model and the regulariser as well as the
+# planner. Its diagnostics (halfcheetah.yml's cem_dae, seed 0) show the executed plans imagining a
+# 30-step return of 43-58 from episode 4 on where reality gives -2 to 5 (Adam + DAE: 68-94 against
+# 26-61), with a model whose validation error is about twice Adam + DAE's. Seed 0, one change at a
+# time from the shipped CEM + DAE; the baseline is halfcheetah.yml's cem_dae seed 0. Report together:
+#   regmpc bench report benchmarks/results/halfcheetah benchmarks/results/halfcheetah_cem_ablation -o DIR
+#
+#   regmpc bench run benchmarks/grids/halfcheetah_cem_ablation.yml --out benchmarks/results/halfcheetah_cem_ablation
+seeds: [0]
+eval_episodes: 1
+tasks:
+  HalfCheetah-v5: {timesteps: 10000}
+agents:
+  # Everything but the planner as Adam + DAE has it: if this learns like Adam + DAE, the settings
+  # are the cause; if not, the planner is.
+  cem_dae_adam_settings:
+    algo: regmpc
+    settings: {model_epochs: 200, reg_weight: 1.0, regularizer_kwargs: {noise_std: 0.2}}
+  # The model alone: twice the fitting.
+  cem_dae_epochs200: {algo: regmpc, settings: {model_epochs: 200}}
+  # The search's reach: CEM samples with std 0.5 around the warm start (a quarter of the bounds'
+  # width), and selecting 50 of 500 candidates by a model's score picks the ones the model
+  # overrates most (imagined 43-58, real -2 to 5); half the spread keeps it nearer the data, as
+  # Adam's small steps from the warm start do.
+  cem_dae_std0.25: {algo: regmpc, settings: {planner_kwargs: {population_size: 500, n_elites: 50, iterations: 5, initial_std: 0.25}}}
