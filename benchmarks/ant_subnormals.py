@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
+import pathlib
 import time
 from collections import Counter
 from typing import Any
@@ -29,7 +29,7 @@ from stable_baselines3.common.monitor import Monitor
 from torch.utils._python_dispatch import TorchDispatchMode
 
 from regmpc.app.bench_grid import load_grid
-from regmpc.app.bench_run import make_agent
+from regmpc.app.bench_run import make_agent, write_json
 from regmpc.common import denormals
 
 ATEN = torch.ops.aten
@@ -116,9 +116,7 @@ class EpisodeReport(BaseCallback):
                 self.rows.append(row)
                 print(json.dumps(row), flush=True)
                 if self.json_path:  # after every episode, so a stopped run keeps what it measured
-                    with open(self.json_path + ".tmp", "w") as file:
-                        json.dump({"flush_denormal": self.flush, "episodes": self.rows}, file, indent=1)
-                    os.replace(self.json_path + ".tmp", self.json_path)
+                    write_json(pathlib.Path(self.json_path), {"flush_denormal": self.flush, "episodes": self.rows})
         return True
 
 

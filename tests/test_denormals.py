@@ -48,7 +48,7 @@ def test_a_thread_that_flushed_before_still_flushes_after(two_threads):
     try:
         with flush_denormals():
             assert flushed_share() == 1.0
-        assert flushing_on_this_thread() and 0.0 < flushed_share() < 1.0, "the other thread's rows are not flushed again"
+        assert flushing_on_this_thread() and 0.0 < flushed_share() < 1.0, "the other thread's share is not flushed again"
     finally:
         torch.set_flush_denormal(False)
 
