@@ -56,3 +56,6 @@ agents:
   # DAE noise, which the paper names beside alpha as the most important setting: half and twice 0.2.
   adam_dae_daenoise0.1: {algo: regmpc_adam, settings: {regularizer_kwargs: {noise_std: 0.1}}, tasks: [HalfCheetah-v5]}
   adam_dae_daenoise0.4: {algo: regmpc_adam, settings: {regularizer_kwargs: {noise_std: 0.4}}, tasks: [HalfCheetah-v5]}
+  # Weight decay on the model's weights, as PETS fits its networks (2.5e-5 to 1e-4 per layer): 200
+  # passes over the data after every episode, never reset, may overfit the first episodes.
+  adam_dae_wd5e-5: {algo: regmpc_adam, settings: {dynamics_kwargs: {weight_decay: 5.0e-5}}, tasks: [HalfCheetah-v5]}

@@ -33,6 +33,8 @@ class ProbabilisticDynamics(Dynamics):
     :param ensemble_size: number of networks E (1 for RegularizedMPC, 5 for PETS).
     :param learn_reward: also predict the reward (used when no reward function is known).
     :param activation: module after every hidden layer (default swish / SiLU).
+    :param weight_decay: L2 penalty on the layers' weights (not biases) while fitting, as Adam's
+        ``weight_decay``; 0 (the paper's setting) for none, PETS uses 2.5e-5 to 1e-4 per layer.
     """
 
     def __init__(
@@ -43,10 +45,14 @@ class ProbabilisticDynamics(Dynamics):
         ensemble_size: int = 1,
         learn_reward: bool = False,
         activation: type[nn.Module] = SWISH,
+        weight_decay: float = 0.0,
     ) -> None:
         super().__init__()
         if ensemble_size < 1:
             raise ValueError(f"ensemble_size must be at least 1, got {ensemble_size}.")
+        if isinstance(weight_decay, bool) or not isinstance(weight_decay, (int, float)) or not weight_decay >= 0.0:
+            raise ValueError(f"weight_decay must be a number >= 0, got {weight_decay!r}.")
+        self.weight_decay = float(weight_decay)
         self.hidden_sizes = list(hidden_sizes)
         self.obs_dim, self.act_dim = obs_dim, act_dim
         self.ensemble_size = ensemble_size
@@ -205,7 +211,11 @@ class ProbabilisticDynamics(Dynamics):
         train_rows, val_rows = split_validation(len(inputs), val_fraction, generator)
         use_bootstrap = self.ensemble_size > 1 if bootstrap is None else bootstrap
         indices = train_rows[member_indices(len(train_rows), self.ensemble_size, use_bootstrap, generator)]
-        optimizer = torch.optim.Adam(self.parameters(), lr=learning_rate)
+        weights = list(self.net.weights)
+        others = [p for p in self.parameters() if all(p is not w for w in weights)]
+        optimizer = torch.optim.Adam(
+            [{"params": weights, "weight_decay": self.weight_decay}, {"params": others}], lr=learning_rate
+        )
 
         def step(batch: torch.Tensor) -> float:
             mean, logvar = self.normalized_outputs(inputs[batch])

@@ -90,3 +90,25 @@ def test_planning_step_passes_gradients_to_actions_only():
     (gradient,) = torch.autograd.grad(next_obs.sum(), action)
     assert gradient.abs().sum() > 0
     assert all(p.grad is None for p in model.parameters())
+
+
+def test_weight_decay_shrinks_the_weights():
+    obs, act, next_obs = _nonlinear_system(500)
+    fitted = {}
+    for decay in (0.0, 0.1):
+        torch.manual_seed(0)
+        model = ProbabilisticDynamics(2, 1, hidden_sizes=(32,), weight_decay=decay)
+        model.fit(obs, act, next_obs, epochs=5, batch_size=100, learning_rate=1e-2, generator=torch.Generator().manual_seed(1))
+        fitted[decay] = model
+    weight_norm = {decay: sum(float(w.norm()) for w in model.net.weights) for decay, model in fitted.items()}
+    assert weight_norm[0.1] < 0.9 * weight_norm[0.0]
+
+
+def test_weight_decay_must_be_a_non_negative_number():
+    for bad in (-1e-4, float("nan"), "0.1", True):
+        try:
+            ProbabilisticDynamics(2, 1, weight_decay=bad)  # type: ignore[arg-type]
+        except ValueError as error:
+            assert "weight_decay must be a number >= 0" in str(error)
+        else:
+            raise AssertionError(f"weight_decay={bad!r} was accepted")
