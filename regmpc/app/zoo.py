@@ -83,8 +83,8 @@ def sample_regmpc_params(trial: Any, n_actions: int, n_envs: int, additional_arg
     planner = additional_args.get("planner", "cem")
     sampled: dict[str, Any] = {
         "reg_weight": trial.suggest_float("reg_weight", 1e-3, 3.0, log=True),
-        "horizon": trial.suggest_categorical("horizon", [10, 20, 30]),
-        "model_epochs": trial.suggest_categorical("model_epochs", [5, 20, 50, 100]),
+        "horizon": trial.suggest_categorical("horizon", [10, 15, 20, 30]),
+        "model_epochs": trial.suggest_categorical("model_epochs", [5, 20, 50, 100, 200]),
     }
     regularizer = REGULARIZERS.get(config.get("regularizer", "dae"))
     if regularizer is not None and "noise_std" in accepted_keywords(regularizer):  # a denoiser

@@ -36,3 +36,23 @@ agents:
   # shipped one, and a third of it.
   adam_dae_alpha3: {algo: regmpc_adam, settings: {reg_weight: 3.0}, tasks: [regmpc/HalfCheetahDisplacement-v5]}
   adam_dae_alpha0.3: {algo: regmpc_adam, settings: {reg_weight: 0.3}, tasks: [regmpc/HalfCheetahDisplacement-v5]}
+  # Second round (2026-12-16), on HalfCheetah-v5 itself, seed 0, MuJoCo 4.1.0: the candidates the
+  # first round left unmeasured. The first row reruns the shipped settings under 4.1.0 (halfcheetah.yml's
+  # adam_dae seed 0 ran on 4.0.1, whose trajectory this one does not replay).
+  adam_dae_rerun: {algo: regmpc_adam, tasks: [HalfCheetah-v5]}
+  # Restarts: 4 of the 5 Adam starts are uniform in the bounds; do they ever win, or only cost?
+  adam_dae_restarts1:
+    algo: regmpc_adam
+    settings: {planner_kwargs: {iterations: 10, learning_rate: 0.1, n_restarts: 1}}
+    tasks: [HalfCheetah-v5]
+  # CEM initialisation of Adam, as the paper does for Reacher and Pusher: 2 CEM iterations of 500/50.
+  adam_dae_cem_init:
+    algo: regmpc_adam
+    settings:
+      planner_kwargs: {iterations: 10, learning_rate: 0.1, cem_init_iterations: 2, cem_kwargs: {population_size: 500, n_elites: 50}}
+    tasks: [HalfCheetah-v5]
+  # Model fitting: twice the passes over the data after each episode.
+  adam_dae_epochs400: {algo: regmpc_adam, settings: {model_epochs: 400}, tasks: [HalfCheetah-v5]}
+  # DAE noise, which the paper names beside alpha as the most important setting: half and twice 0.2.
+  adam_dae_daenoise0.1: {algo: regmpc_adam, settings: {regularizer_kwargs: {noise_std: 0.1}}, tasks: [HalfCheetah-v5]}
+  adam_dae_daenoise0.4: {algo: regmpc_adam, settings: {regularizer_kwargs: {noise_std: 0.4}}, tasks: [HalfCheetah-v5]}
