@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from typing import Any
 
 import torch
 from torch import nn
@@ -213,9 +214,8 @@ class ProbabilisticDynamics(Dynamics):
         indices = train_rows[member_indices(len(train_rows), self.ensemble_size, use_bootstrap, generator)]
         weights = list(self.net.weights)
         others = [p for p in self.parameters() if all(p is not w for w in weights)]
-        optimizer = torch.optim.Adam(
-            [{"params": weights, "weight_decay": self.weight_decay}, {"params": others}], lr=learning_rate
-        )
+        groups: list[dict[str, Any]] = [{"params": weights, "weight_decay": self.weight_decay}, {"params": others}]
+        optimizer = torch.optim.Adam(groups, lr=learning_rate)
 
         def step(batch: torch.Tensor) -> float:
             mean, logvar = self.normalized_outputs(inputs[batch])
