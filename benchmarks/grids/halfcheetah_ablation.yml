@@ -59,3 +59,8 @@ agents:
   # Weight decay on the model's weights, as PETS fits its networks (2.5e-5 to 1e-4 per layer): 200
   # passes over the data after every episode, never reset, may overfit the first episodes.
   adam_dae_wd5e-5: {algo: regmpc_adam, settings: {dynamics_kwargs: {weight_decay: 5.0e-5}}, tasks: [HalfCheetah-v5]}
+  # One start (no random restarts) lost most of the return (eps 8-10 ~200); do more starts gain?
+  adam_dae_restarts20:
+    algo: regmpc_adam
+    settings: {planner_kwargs: {iterations: 10, learning_rate: 0.1, n_restarts: 20}}
+    tasks: [HalfCheetah-v5]
