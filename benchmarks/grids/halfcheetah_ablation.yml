@@ -64,3 +64,11 @@ agents:
     algo: regmpc_adam
     settings: {planner_kwargs: {iterations: 10, learning_rate: 0.1, n_restarts: 20}}
     tasks: [HalfCheetah-v5]
+  # The model: the executed plans imagine 50-85 over 30 steps where reality gives -20 to 14 in
+  # episodes 2-8 (rerun's diagnostics). PETS's ensemble of 5 bootstrapped networks, one particle per
+  # member (TS-infinity), scores a plan by its mean over members, so a plan only one member overrates
+  # scores less; the DAE penalty still applies.
+  adam_dae_ens5:
+    algo: regmpc_adam
+    settings: {dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf}
+    tasks: [HalfCheetah-v5]
