@@ -56,3 +56,19 @@ agents:
   # DAE noise, which the paper names beside alpha as the most important setting: half and twice 0.2.
   adam_dae_daenoise0.1: {algo: regmpc_adam, settings: {regularizer_kwargs: {noise_std: 0.1}}, tasks: [HalfCheetah-v5]}
   adam_dae_daenoise0.4: {algo: regmpc_adam, settings: {regularizer_kwargs: {noise_std: 0.4}}, tasks: [HalfCheetah-v5]}
+  # Weight decay on the model's weights, as PETS fits its networks (2.5e-5 to 1e-4 per layer): 200
+  # passes over the data after every episode, never reset, may overfit the first episodes.
+  adam_dae_wd5e-5: {algo: regmpc_adam, settings: {dynamics_kwargs: {weight_decay: 5.0e-5}}, tasks: [HalfCheetah-v5]}
+  # One start (no random restarts) lost most of the return (eps 8-10 ~200); do more starts gain?
+  adam_dae_restarts20:
+    algo: regmpc_adam
+    settings: {planner_kwargs: {iterations: 10, learning_rate: 0.1, n_restarts: 20}}
+    tasks: [HalfCheetah-v5]
+  # The model: the executed plans imagine 50-85 over 30 steps where reality gives -20 to 14 in
+  # episodes 2-8 (rerun's diagnostics). PETS's ensemble of 5 bootstrapped networks, one particle per
+  # member (TS-infinity), scores a plan by its mean over members, so a plan only one member overrates
+  # scores less; the DAE penalty still applies.
+  adam_dae_ens5:
+    algo: regmpc_adam
+    settings: {dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf}
+    tasks: [HalfCheetah-v5]
