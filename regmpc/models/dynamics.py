@@ -213,7 +213,8 @@ class ProbabilisticDynamics(Dynamics):
         use_bootstrap = self.ensemble_size > 1 if bootstrap is None else bootstrap
         indices = train_rows[member_indices(len(train_rows), self.ensemble_size, use_bootstrap, generator)]
         weights = list(self.net.weights)
-        others = [p for p in self.parameters() if all(p is not w for w in weights)]
+        weight_ids = {id(weight) for weight in weights}
+        others = [p for p in self.parameters() if id(p) not in weight_ids]
         groups: list[dict[str, Any]] = [{"params": weights, "weight_decay": self.weight_decay}, {"params": others}]
         optimizer = torch.optim.Adam(groups, lr=learning_rate)
 
