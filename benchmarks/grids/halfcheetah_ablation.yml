@@ -73,3 +73,9 @@ agents:
     settings: {dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf}
     tasks: [HalfCheetah-v5]
     seeds: [0, 1, 2]
+  # Third round (2026-12-16): is the DAE still what keeps Adam honest once the ensemble scores plans?
+  # The same ensemble without the regulariser.
+  adam_ens5:
+    algo: regmpc_adam
+    settings: {regularizer: none, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf}
+    tasks: [HalfCheetah-v5]
