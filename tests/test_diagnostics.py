@@ -59,3 +59,31 @@ def test_a_learned_reward_is_diagnosed_by_the_model_and_errors_follow_the_horizo
 def test_the_diagnostics_command_refuses_a_folder_without_history(tmp_path, capsys):
     assert main(["plot", "diagnostics", str(tmp_path)]) == 2
     assert "has no episode_history.json" in capsys.readouterr().err
+
+
+def test_observation_groups_come_from_gymnasiums_observation_structure():
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from regmpc.regmpc.diagnostics import observation_groups
+
+    def groups(env_id, wrapper=None, **kwargs):
+        return observation_groups(DummyVecEnv([lambda: (wrapper or (lambda e: e))(gym.make(env_id, **kwargs))]))
+
+    assert groups("regmpc/AntGear30-v5") == {"qpos": (0, 13), "qvel": (13, 27), "cfrc_ext": (27, 105)}
+    assert groups("regmpc/AntGear30-v5", include_cfrc_ext_in_observation=False) == {"qpos": (0, 13), "qvel": (13, 27)}
+    assert groups("regmpc/HalfCheetahDisplacement-v5") == {"qpos": (0, 8), "qvel": (8, 17), "rest": (17, 18)}
+    assert groups("Pendulum-v1") == {}  # it does not describe its observation
+    assert groups("HalfCheetah-v5", wrapper=lambda e: gym.wrappers.FrameStackObservation(e, 2)) == {}
+
+
+def test_group_errors_are_the_means_of_their_observations_and_are_drawn(tmp_path):
+    from regmpc.app.diagnostics_plot import plot_diagnostics
+
+    agent = short_run()
+    result = episode_diagnostics(agent.policy, agent.replay_buffer.latest_episode(), {"angle": (0, 2), "speed": (2, 3)})
+    for k in (1, 30):
+        per_obs = result[f"model_error_{k}_per_obs"]
+        assert np.isclose(result[f"model_error_{k}_angle"], np.mean(per_obs[:2]), rtol=1e-6)
+        assert np.isclose(result[f"model_error_{k}_speed"], per_obs[2], rtol=1e-6)
+    history = [{**row, **result} if "model_error_1" in row else row for row in agent.episode_history]
+    assert plot_diagnostics(history, tmp_path / "d.png", "groups").stat().st_size > 20_000

@@ -22,6 +22,29 @@ PANELS = (
 
 
 PER_OBSERVATION_STEPS = 10
+GROUP_STEPS = (1, 30)  # one step ahead, and the paper's horizon
+
+
+def _group_panel(axis: Any, history: list[dict[str, Any]], episodes: np.ndarray) -> None:
+    """The model's 1- and 30-step error per observation group (``model_error_<k>_<group>``)."""
+    axis.set_title("model's error per observation group", fontsize=10)
+    prefixes = {k: f"model_error_{k}_" for k in GROUP_STEPS}
+    names = sorted(
+        {key[len(prefix) :] for row in history for key in row for prefix in prefixes.values() if key.startswith(prefix)}
+        - {"per_obs"}
+    )
+    for colour, name in enumerate(names):
+        for k, style in zip(GROUP_STEPS, ("--", "-")):
+            values = np.array([row.get(prefixes[k] + name, np.nan) for row in history], dtype=float)
+            if np.isfinite(values).any():
+                axis.plot(episodes, values, style, color=f"C{colour}", marker="o", markersize=3, label=f"{name}, {k} step(s)")
+    if not axis.lines:
+        axis.text(0.5, 0.5, "not measured in this run", ha="center", va="center", transform=axis.transAxes)
+        return
+    axis.set_yscale("log")
+    axis.set_xlabel("training episode")
+    axis.set_ylabel("MSE / variance (log)", fontsize=8)
+    axis.legend(fontsize=7)
 
 
 def _per_observation_panel(axis: Any, history: list[dict[str, Any]], episodes: np.ndarray, k: int) -> None:
@@ -67,13 +90,13 @@ def episode_history(source: str | pathlib.Path, trusted: bool = False) -> list[d
 
 
 def plot_diagnostics(history: list[dict[str, Any]], path: str | pathlib.Path, title: str) -> pathlib.Path:
-    """Six panels against the training episode; an episode without a value (the random first one) is a gap."""
+    """Eight panels against the training episode; an episode without a value (the random first one) is a gap."""
     if not history:
         raise ValueError("The run has no finished episode to draw.")
     episodes = np.array([row["episode"] for row in history])
     figure, axes = new_figure(2, 4, size=(18.0, 7.0))
     _per_observation_panel(axes[0, 3], history, episodes, PER_OBSERVATION_STEPS)
-    axes[1, 3].set_axis_off()
+    _group_panel(axes[1, 3], history, episodes)
     for axis, (name, keys, unit) in zip(axes[:, :3].ravel(), PANELS):
         for key in keys:
             values = np.array([row.get(key, np.nan) for row in history], dtype=float)

@@ -3,7 +3,7 @@ real episode do on that episode, which none of them has been fitted on yet."""
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import torch
 
@@ -13,11 +13,42 @@ if TYPE_CHECKING:
     from regmpc.regmpc.policies import MPCPolicy
 
 PREDICTION_STEPS = (1, 5, 10, 30)
+# What a Gymnasium MuJoCo v5 environment's observation_structure names but leaves out of the observation.
+_NOT_OBSERVED = ("skipped_qpos",)
+
+
+def observation_groups(vec_env: Any) -> dict[str, tuple[int, int]]:
+    """Named slices ``{name: (start, stop)}`` of the first environment's observation, from Gymnasium's
+    MuJoCo v5 ``observation_structure`` in observation order (Ant-v5: qpos 0-13, qvel 13-27, cfrc_ext
+    27-105), entries after them (a subclass's additions, such as HalfCheetahDisplacement-v5's
+    displacement) as "rest". Empty when the environment does not describe its observation or a
+    wrapper changed the observation's shape, so no group would be trustworthy.
+    """
+    try:
+        structure = vec_env.get_attr("observation_structure", [0])[0]
+        own_shape = vec_env.get_attr("unwrapped", [0])[0].observation_space.shape
+    except (AttributeError, IndexError):
+        return {}
+    size = vec_env.observation_space.shape
+    if not isinstance(structure, dict) or own_shape != size or len(size) != 1:
+        return {}
+    groups, start = {}, 0
+    for name, count in structure.items():
+        if name in _NOT_OBSERVED or not isinstance(count, int) or count <= 0:
+            continue
+        groups[str(name)], start = (start, start + count), start + count
+    if start > size[0]:
+        return {}
+    if start < size[0]:
+        groups["rest"] = (start, size[0])
+    return groups
 
 
 @flush_denormals()
 @torch.no_grad()
-def episode_diagnostics(policy: MPCPolicy, episode: dict[str, torch.Tensor]) -> dict[str, float | list[float]]:
+def episode_diagnostics(
+    policy: MPCPolicy, episode: dict[str, torch.Tensor], groups: dict[str, tuple[int, int]] | None = None
+) -> dict[str, float | list[float]]:
     """Diagnostics of one real episode (``observations`` (T, O), ``actions`` (T, A) scaled,
     ``next_observations`` (T, O), ``rewards`` (T,)):
 
@@ -26,7 +57,9 @@ def episode_diagnostics(policy: MPCPolicy, episode: dict[str, torch.Tensor]) -> 
       units of that observation's variance over the episode (1.0: no better than its mean);
       PETS's ensemble predicts with its members' mean, a recurrent model from a fresh state;
       ``model_error_<k>_per_obs`` the same per observation dimension (O values; their mean is
-      ``model_error_<k>``), to see which part of the state the model loses first.
+      ``model_error_<k>``), to see which part of the state the model loses first; and for each of
+      ``groups`` (``observation_groups``), ``model_error_<k>_<name>``, the mean over its slice, so
+      that a group of nearly constant observations (Ant's contact forces) does not hide the others.
     - ``reward_error``: RMS error of the reward function (or the model's learned reward, one
       step ahead) on the episode's transitions, over the standard deviation of its rewards.
     - ``penalty_executed``: the regulariser's mean penalty per window along the executed episode.
@@ -48,6 +81,8 @@ def episode_diagnostics(policy: MPCPolicy, episode: dict[str, torch.Tensor]) -> 
         per_obs = (((predicted - path[k : k + starts]) ** 2) / spread).mean(0)
         result[f"model_error_{k}"] = float(per_obs.mean())
         result[f"model_error_{k}_per_obs"] = per_obs.tolist()
+        for name, (start, stop) in (groups or {}).items():
+            result[f"model_error_{k}_{name}"] = float(per_obs[start:stop].mean())
         if k == 1 and policy.settings.reward_fn is None and learned_reward is not None:
             result["reward_error"] = _relative_rms(learned_reward, rewards)
     if policy.settings.reward_fn is not None:

@@ -10,7 +10,7 @@ import numpy as np
 from stable_baselines3.common.buffers import ReplayBuffer
 
 from regmpc.common.reporting import episode_row
-from regmpc.regmpc.diagnostics import episode_diagnostics
+from regmpc.regmpc.diagnostics import episode_diagnostics, observation_groups
 
 
 class EpisodeRecord:
@@ -22,6 +22,7 @@ class EpisodeRecord:
     last_fit_metrics: dict[str, float]
     n_model_fits: int
     num_timesteps: int
+    env: Any
     policy: Any
     replay_buffer: Any
     logger: Any
@@ -60,7 +61,8 @@ class EpisodeRecord:
         )
         diagnostics: dict[str, float | list[float]] = {}
         if self.n_model_fits > 0 and self.replay_buffer is not None:
-            diagnostics = episode_diagnostics(self.policy, self.replay_buffer.latest_episode(env_index))
+            groups = observation_groups(self.env) if self.env is not None else {}
+            diagnostics = episode_diagnostics(self.policy, self.replay_buffer.latest_episode(env_index), groups)
         row.update(diagnostics)
         row.update({f"last_fit_{key}": value for key, value in self.last_fit_metrics.items()})
         self.episode_history.append(row)
