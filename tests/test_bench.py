@@ -52,6 +52,22 @@ def test_a_second_call_runs_only_what_is_missing(campaign, tmp_path, capsys):
     assert {run for run in after if after[run] != before.get(run)} == {"Pendulum-v1/sac/seed0"}
 
 
+def test_a_complete_run_whose_settings_changed_since_is_named_and_kept(campaign, tmp_path, capsys):
+    out = tmp_path / "copy"
+    shutil.copytree(campaign, out)
+    before = results(out)
+    grid = tmp_path / "edited.yml"
+    edited = SMOKE.read_text().replace("max_episode_steps: 50", "max_episode_steps: 40")
+    grid.write_text(edited.replace("batch_size: 32, policy", "batch_size: 16, policy"))  # the model-free agents
+    capsys.readouterr()
+    assert main(["bench", "run", str(grid), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "6 runs, 6 complete" in printed
+    assert "Pendulum-v1/sac/seed0 is complete but ran with other settings, env_kwargs than the grid now gives" in printed
+    assert "Pendulum-v1/cem_dae/seed0 is complete but ran with other env_kwargs than" in printed
+    assert results(out) == before  # nothing rerun, nothing lost
+
+
 def test_agents_seeds_and_tasks_pick_part_of_a_grid_and_a_name_it_lacks_is_refused(tmp_path, capsys):
     out = tmp_path / "part"
     assert main(["bench", "run", str(SMOKE), "--out", str(out), "--agents", "sac", "td3", "--seeds", "0"]) == 0

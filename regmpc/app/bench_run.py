@@ -81,6 +81,31 @@ def is_complete(out: pathlib.Path, spec: RunSpec) -> bool:
     return (out / spec.run_id / RESULT).is_file()
 
 
+def run_record(spec: RunSpec) -> dict[str, Any]:
+    """What the run is, as its ``settings.json`` records it (beside the versions and the machine)."""
+    return {
+        "task": spec.task,
+        "agent": spec.agent,
+        "algo": spec.algo,
+        "seed": spec.seed,
+        "timesteps": spec.timesteps,
+        "eval_episodes": spec.eval_episodes,
+        "settings": spec.settings,
+        "env_kwargs": spec.env_kwargs,
+    }
+
+
+def changed_since_run(out: pathlib.Path, spec: RunSpec) -> list[str]:
+    """The fields of ``run_record`` in which the grid's run now differs from what its run folder
+    recorded (a shipped zoo config or the grid edited since), none for an unreadable record."""
+    try:
+        recorded = json.loads((out / spec.run_id / "settings.json").read_text())
+    except (OSError, ValueError):
+        return []
+    now = json.loads(json.dumps(run_record(spec), default=float))  # as the file holds it: lists, not tuples
+    return [key for key, value in now.items() if recorded.get(key) != value]
+
+
 def action_noise(noise_type: str, noise_std: float, n_actions: int) -> Any:
     """The zoo's ``noise_type`` / ``noise_std`` as SB3's action noise."""
     from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
@@ -135,14 +160,7 @@ def execute(spec: RunSpec, out: pathlib.Path, threads: int) -> dict[str, Any]:
     write_json(
         folder / "settings.json",
         {
-            "task": spec.task,
-            "agent": spec.agent,
-            "algo": spec.algo,
-            "seed": spec.seed,
-            "timesteps": spec.timesteps,
-            "eval_episodes": spec.eval_episodes,
-            "settings": spec.settings,
-            "env_kwargs": spec.env_kwargs,
+            **run_record(spec),
             "versions": versions(),
             "machine": {"processor": platform.processor() or platform.machine(), "cpus": os.cpu_count(), "threads": threads},
         },
@@ -228,6 +246,14 @@ def run_campaign(
         temporary.write_text(pathlib.Path(grid).read_text())
     pending = [spec for spec in runs if not is_complete(out, spec)]
     print(f"{grid}: {len(runs)} runs, {len(runs) - len(pending)} complete in {out}, {len(pending)} to run", flush=True)
+    for spec in runs:
+        changed = changed_since_run(out, spec) if is_complete(out, spec) else []
+        if changed:
+            print(
+                f"  {spec.run_id} is complete but ran with other {', '.join(changed)} than the grid now gives "
+                "(see its settings.json): kept and not rerun; delete its folder to rerun it.",
+                flush=True,
+            )
     shutil.rmtree(out / "failures", ignore_errors=True)  # this call retries them
     if workers == 1 and address is None:
         return [
