@@ -30,6 +30,8 @@ def test_every_planned_episode_says_how_the_model_reward_and_penalty_did(tmp_pat
         for key in ("model_error_1", "model_error_5", "model_error_10", "model_error_30", "penalty_executed", "planning_gain"):
             assert math.isfinite(row[key]) and (key == "planning_gain" or row[key] >= 0), (key, row)
         assert row["reward_error"] < 1e-3  # Pendulum's registered reward is exact
+        low, high = np.array(row["observed_min_per_obs"]), np.array(row["observed_max_per_obs"])
+        assert low.shape == (3,) and (low <= high).all() and (np.abs(high[:2]) <= 1.0 + 1e-6).all()  # cos, sin
         for k in (1, 5, 10, 30):
             per_obs = row[f"model_error_{k}_per_obs"]
             assert len(per_obs) == 3 and np.isclose(np.mean(per_obs), row[f"model_error_{k}"], rtol=1e-5)

@@ -63,6 +63,9 @@ def episode_diagnostics(
     - ``reward_error``: RMS error of the reward function (or the model's learned reward, one
       step ahead) on the episode's transitions, over the standard deviation of its rewards.
     - ``penalty_executed``: the regulariser's mean penalty per window along the executed episode.
+    - ``observed_min_per_obs`` / ``observed_max_per_obs``: each observation's range over the
+      episode (O values each), to tell a state the data had never held (a cheetah on its back: its
+      pitch past pi/2) from a model's error.
     """
     obs, actions, next_obs, rewards = (episode[key] for key in ("observations", "actions", "next_observations", "rewards"))
     steps = len(obs)
@@ -85,6 +88,7 @@ def episode_diagnostics(
             result[f"model_error_{k}_{name}"] = float(per_obs[start:stop].mean())
         if k == 1 and policy.settings.reward_fn is None and learned_reward is not None:
             result["reward_error"] = _relative_rms(learned_reward, rewards)
+    result["observed_min_per_obs"], result["observed_max_per_obs"] = path.amin(0).tolist(), path.amax(0).tolist()
     if policy.settings.reward_fn is not None:
         result["reward_error"] = _relative_rms(policy.settings.reward_fn(obs, policy.env_action(actions), next_obs), rewards)
     if policy.regularizer is not None and steps >= policy.regularizer.window:
