@@ -14,8 +14,8 @@ from tests.helpers import small_planner, tiny_networks
 SHORT = dict(horizon=5, model_epochs=3, batch_size=32, learning_starts=50, **tiny_networks([16]))
 
 
-def short_run(**settings) -> RegularizedMPC:
-    env = gym.make("Pendulum-v1", max_episode_steps=50)
+def short_run(env_id: str = "Pendulum-v1", **settings) -> RegularizedMPC:
+    env = gym.make(env_id, max_episode_steps=50)
     agent = RegularizedMPC(env, planner_kwargs=small_planner("cem"), **{**SHORT, **settings}, seed=0)
     agent.learn(200)
     return agent
@@ -79,7 +79,9 @@ def test_observation_groups_come_from_gymnasiums_observation_structure():
 
 
 def test_group_errors_are_the_means_of_their_observations_and_are_drawn(tmp_path):
-    from regmpc.app.diagnostics_plot import plot_diagnostics
+    import matplotlib.pyplot as plt
+
+    from regmpc.app.diagnostics_plot import _group_panel, plot_diagnostics
 
     agent = short_run()
     result = episode_diagnostics(agent.policy, agent.replay_buffer.latest_episode(), {"angle": (0, 2), "speed": (2, 3)})
@@ -89,3 +91,22 @@ def test_group_errors_are_the_means_of_their_observations_and_are_drawn(tmp_path
         assert np.isclose(result[f"model_error_{k}_speed"], per_obs[2], rtol=1e-6)
     history = [{**row, **result} if "model_error_1" in row else row for row in agent.episode_history]
     assert plot_diagnostics(history, tmp_path / "d.png", "groups").stat().st_size > 20_000
+    figure, axis = plt.subplots()
+    _group_panel(axis, history, np.array([row["episode"] for row in history]))
+    assert sorted(line.get_label() for line in axis.lines) == [
+        "angle, 1 step(s)",
+        "angle, 30 step(s)",
+        "speed, 1 step(s)",
+        "speed, 30 step(s)",
+    ]
+    plt.close(figure)
+
+
+def test_a_mujoco_run_records_each_observation_groups_error():
+    agent = short_run("HalfCheetah-v5")
+    planned = [row for row in agent.episode_history if "model_error_1" in row]
+    assert planned
+    for row in planned:
+        per_obs = row["model_error_30_per_obs"]
+        assert np.isclose(row["model_error_30_qpos"], np.mean(per_obs[:8]), rtol=1e-6)
+        assert np.isclose(row["model_error_30_qvel"], np.mean(per_obs[8:]), rtol=1e-6)

@@ -244,10 +244,11 @@ def run_campaign(
     out.mkdir(parents=True, exist_ok=True)
     with atomic_destination(out / "grid.yml") as temporary:  # the report lists what the grid asked for
         temporary.write_text(pathlib.Path(grid).read_text())
-    pending = [spec for spec in runs if not is_complete(out, spec)]
-    print(f"{grid}: {len(runs)} runs, {len(runs) - len(pending)} complete in {out}, {len(pending)} to run", flush=True)
+    complete = {spec.run_id for spec in runs if is_complete(out, spec)}
+    pending = [spec for spec in runs if spec.run_id not in complete]
+    print(f"{grid}: {len(runs)} runs, {len(complete)} complete in {out}, {len(pending)} to run", flush=True)
     for spec in runs:
-        changed = changed_since_run(out, spec) if is_complete(out, spec) else []
+        changed = changed_since_run(out, spec) if spec.run_id in complete else []
         if changed:
             print(
                 f"  {spec.run_id} is complete but ran with other {', '.join(changed)} than the grid now gives "
