@@ -79,3 +79,4 @@ agents:
     algo: regmpc_adam
     settings: {regularizer: none, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf}
     tasks: [HalfCheetah-v5]
+    seeds: [0, 1, 2]
