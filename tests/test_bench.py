@@ -90,6 +90,17 @@ def test_the_report_tabulates_and_draws_every_complete_run(campaign, capsys):
     assert "Missing" not in table
 
 
+def test_the_report_keeps_runs_of_settings_since_changed_apart(campaign, tmp_path):
+    out = tmp_path / "copy"
+    shutil.copytree(campaign, out)
+    (out / "grid.yml").write_text(SMOKE.read_text().replace("batch_size: 32, policy", "batch_size: 16, policy"))
+    assert main(["bench", "report", str(out)]) == 0
+    table = (out / "report.md").read_text()
+    assert "| Pendulum-v1 | sac (earlier settings) | 1 |" in table and "| Pendulum-v1 | cem_dae | 1 |" in table
+    assert "Missing (3): Pendulum-v1/sac/seed0, Pendulum-v1/td3/seed0, Pendulum-v1/ddpg/seed0." in table
+    assert "settings the grid no longer gives (3;" in table
+
+
 def test_a_failing_run_is_retried_once_reported_and_listed_as_missing(tmp_path, capsys):
     grid = tmp_path / "grid.yml"
     grid.write_text(
@@ -129,6 +140,10 @@ PENDULUM, SAC = "tasks: {Pendulum-v1: {timesteps: 10}}\n", "agents: {a: {algo: s
             "timesteps of a on Pendulum-v1 must be a positive",
         ),
         ("seeds: [0]\nepisodes: 3\ntasks: {}\nagents: {}\n", "has 'episodes'; it accepts agents, eval_episodes, seeds, tasks"),
+        (
+            "seeds: [0]\ntasks: {Pendulum-v1: {timesteps: 10}}\nagents: {a: {algo: regmpc, shipped_config: no_thanks}}\n",
+            "shipped_config of a must be true or false, got 'no_thanks'",
+        ),
     ],
 )
 def test_a_bad_grid_is_refused_with_what_it_accepts(tmp_path, text, message):
@@ -145,6 +160,18 @@ def test_grids_run_seed_by_seed_with_the_shipped_settings():
     assert first.run_id == "HalfCheetah-v5/cem_dae/seed0" and first.timesteps == 10_000
     assert first.settings["planner_kwargs"] == {"population_size": 500, "n_elites": 50, "iterations": 5}
     assert "n_timesteps" not in first.settings and "policy" not in first.settings
+
+
+def test_an_agent_without_the_shipped_config_keeps_only_its_own_settings(tmp_path):
+    grid = tmp_path / "grid.yml"
+    grid.write_text(
+        "seeds: [0]\ntasks: {HalfCheetah-v5: {timesteps: 10}}\nagents:\n"
+        "  shipped: {algo: regmpc_adam, settings: {horizon: 15}}\n"
+        "  pinned: {algo: regmpc_adam, shipped_config: false, settings: {horizon: 15}}\n"
+    )
+    shipped, pinned = load_grid(grid)
+    assert shipped.settings["horizon"] == pinned.settings["horizon"] == 15
+    assert shipped.settings["reg_weight"] == 1.0 and pinned.settings == {"horizon": 15}
 
 
 @pytest.mark.slow  # starting a local Ray takes about a minute here; needs the bench extra (pip install -e ".[bench]")

@@ -40,6 +40,10 @@ regmpc/Pusher7DoF-v0:
   model_epochs: 300
   reg_weight: 0.01
 
+# HalfCheetah-v5 plans on PETS's ensemble (5 networks, one particle each, TS-infinity) where the paper
+# has one network: with the DAE it learned faster at 3 seeds (episodes 1-10 1047 against 738; by
+# episode 5 1478-1974 against -192-1076), without the DAE it stayed at the random policy's level
+# (benchmarks/grids/halfcheetah_ablation.yml, BENCHMARKS.md). A run costs about 4x the planning time.
 HalfCheetah-v5:
   n_timesteps: !!float 3e5
   policy: MlpPolicy
@@ -49,8 +53,11 @@ HalfCheetah-v5:
   regularizer_kwargs: {noise_std: 0.2}
   model_epochs: 200
   reg_weight: 1.0
+  dynamics_kwargs: {ensemble_size: 5}
+  n_particles: 5
+  propagation: ts_inf
 
-regmpc/HalfCheetahDisplacement-v5:  # HalfCheetah-v5's settings; the observation adds the step's displacement, so the reward is exact
+regmpc/HalfCheetahDisplacement-v5:  # the paper's HalfCheetah settings (one network); the observation adds the step's displacement, so the reward is exact
   n_timesteps: !!float 3e5
   policy: MlpPolicy
   planner: adam

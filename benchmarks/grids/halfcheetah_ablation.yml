@@ -1,9 +1,11 @@
 # Issue 16's ablations: what each candidate cause is worth for Adam + DAE, one change at a time from
-# the shipped settings (zoo_configs/regmpc_adam.yml: horizon 30, 10 Adam iterations at lr 0.1, 200
-# epochs, alpha 1.0, DAE noise 0.2), on the exact-reward cheetah (regmpc/HalfCheetahDisplacement-v5),
-# 10 episodes, seed 0. The unchanged baseline is adam_dae of halfcheetah_reward.yml (same task,
-# settings and seed). What helps there is tried on HalfCheetah-v5 itself for 3 seeds, beside
-# halfcheetah.yml's adam_dae. Report them together:
+# the paper's HalfCheetah settings (Table 3: horizon 30, 10 Adam iterations at lr 0.1, 200 epochs,
+# alpha 1.0, DAE noise 0.2, one network; zoo_configs/regmpc_adam.yml's entry until 0.4.2 shipped
+# PETS's ensemble), pinned here with shipped_config: false so a change to the shipped config leaves
+# these runs' base alone. First round on the exact-reward cheetah (regmpc/HalfCheetahDisplacement-v5),
+# 10 episodes, seed 0; its unchanged baseline is adam_dae of halfcheetah_reward.yml (same task,
+# settings and seed). What helps there is tried on HalfCheetah-v5 itself, beside halfcheetah.yml's
+# adam_dae. Report them together:
 #   regmpc bench report benchmarks/results/halfcheetah benchmarks/results/halfcheetah_reward \
 #       benchmarks/results/halfcheetah_ablation -o DIR
 #
@@ -17,52 +19,62 @@ agents:
   # Adam's step: its last iteration stopped improving on its first from episode 7 (diagnostics).
   adam_dae_lr0.03:
     algo: regmpc_adam
-    settings: {planner_kwargs: {iterations: 10, learning_rate: 0.03}}
+    shipped_config: false
+    settings:
+      <<: &paper {planner: adam, horizon: 30, planner_kwargs: {iterations: 10, learning_rate: 0.1},
+                  regularizer_kwargs: {noise_std: 0.2}, model_epochs: 200, reg_weight: 1.0}
+      planner_kwargs: {iterations: 10, learning_rate: 0.03}
     tasks: [regmpc/HalfCheetahDisplacement-v5]
   # The model's 30-step error is at the observations' own variance: plan only as far as it predicts.
-  adam_dae_h15: {algo: regmpc_adam, settings: {horizon: 15}, seeds: [0, 1, 2]}
+  adam_dae_h15: {algo: regmpc_adam, shipped_config: false, settings: {<<: *paper, horizon: 15}, seeds: [0, 1, 2]}
   # Exploration: the paper's appendix finds noise on the executed actions helps.
   adam_dae_noise0.1:
     algo: regmpc_adam
-    settings: {noise_type: normal, noise_std: 0.1}
+    shipped_config: false
+    settings: {<<: *paper, noise_type: normal, noise_std: 0.1}
     tasks: [regmpc/HalfCheetahDisplacement-v5]
   # More optimisation per step.
   adam_dae_iters20:
     algo: regmpc_adam
-    settings: {planner_kwargs: {iterations: 20, learning_rate: 0.1}}
+    shipped_config: false
+    settings: {<<: *paper, planner_kwargs: {iterations: 20, learning_rate: 0.1}}
     tasks: [regmpc/HalfCheetahDisplacement-v5]
   # The penalty weight, the paper's most important setting: Fig. 3 (BENCHMARKS.md) shows Adam still
   # exploiting the 5-episode model at alpha 1 (imagined 86 against real 11), so three times the
   # shipped one, and a third of it.
-  adam_dae_alpha3: {algo: regmpc_adam, settings: {reg_weight: 3.0}, tasks: [regmpc/HalfCheetahDisplacement-v5]}
-  adam_dae_alpha0.3: {algo: regmpc_adam, settings: {reg_weight: 0.3}, tasks: [regmpc/HalfCheetahDisplacement-v5]}
+  adam_dae_alpha3: {algo: regmpc_adam, shipped_config: false, settings: {<<: *paper, reg_weight: 3.0}, tasks: [regmpc/HalfCheetahDisplacement-v5]}
+  adam_dae_alpha0.3: {algo: regmpc_adam, shipped_config: false, settings: {<<: *paper, reg_weight: 0.3}, tasks: [regmpc/HalfCheetahDisplacement-v5]}
   # Second round (2026-12-16), on HalfCheetah-v5 itself, seed 0, MuJoCo 4.1.0: the candidates the
-  # first round left unmeasured. The first row reruns the shipped settings under 4.1.0 (halfcheetah.yml's
+  # first round left unmeasured. The first row reruns the paper's settings under 4.1.0 (halfcheetah.yml's
   # adam_dae seed 0 ran on 4.0.1, whose trajectory this one does not replay).
-  adam_dae_rerun: {algo: regmpc_adam, tasks: [HalfCheetah-v5]}
+  adam_dae_rerun: {algo: regmpc_adam, shipped_config: false, settings: {<<: *paper}, tasks: [HalfCheetah-v5]}
   # Restarts: 4 of the 5 Adam starts are uniform in the bounds; do they ever win, or only cost?
   adam_dae_restarts1:
     algo: regmpc_adam
-    settings: {planner_kwargs: {iterations: 10, learning_rate: 0.1, n_restarts: 1}}
+    shipped_config: false
+    settings: {<<: *paper, planner_kwargs: {iterations: 10, learning_rate: 0.1, n_restarts: 1}}
     tasks: [HalfCheetah-v5]
   # CEM initialisation of Adam, as the paper does for Reacher and Pusher: 2 CEM iterations of 500/50.
   adam_dae_cem_init:
     algo: regmpc_adam
+    shipped_config: false
     settings:
+      <<: *paper
       planner_kwargs: {iterations: 10, learning_rate: 0.1, cem_init_iterations: 2, cem_kwargs: {population_size: 500, n_elites: 50}}
     tasks: [HalfCheetah-v5]
   # Model fitting: twice the passes over the data after each episode.
-  adam_dae_epochs400: {algo: regmpc_adam, settings: {model_epochs: 400}, tasks: [HalfCheetah-v5]}
+  adam_dae_epochs400: {algo: regmpc_adam, shipped_config: false, settings: {<<: *paper, model_epochs: 400}, tasks: [HalfCheetah-v5]}
   # DAE noise, which the paper names beside alpha as the most important setting: half and twice 0.2.
-  adam_dae_daenoise0.1: {algo: regmpc_adam, settings: {regularizer_kwargs: {noise_std: 0.1}}, tasks: [HalfCheetah-v5]}
-  adam_dae_daenoise0.4: {algo: regmpc_adam, settings: {regularizer_kwargs: {noise_std: 0.4}}, tasks: [HalfCheetah-v5]}
+  adam_dae_daenoise0.1: {algo: regmpc_adam, shipped_config: false, settings: {<<: *paper, regularizer_kwargs: {noise_std: 0.1}}, tasks: [HalfCheetah-v5]}
+  adam_dae_daenoise0.4: {algo: regmpc_adam, shipped_config: false, settings: {<<: *paper, regularizer_kwargs: {noise_std: 0.4}}, tasks: [HalfCheetah-v5]}
   # Weight decay on the model's weights, as PETS fits its networks (2.5e-5 to 1e-4 per layer): 200
   # passes over the data after every episode, never reset, may overfit the first episodes.
-  adam_dae_wd5e-5: {algo: regmpc_adam, settings: {dynamics_kwargs: {weight_decay: 5.0e-5}}, tasks: [HalfCheetah-v5]}
+  adam_dae_wd5e-5: {algo: regmpc_adam, shipped_config: false, settings: {<<: *paper, dynamics_kwargs: {weight_decay: 5.0e-5}}, tasks: [HalfCheetah-v5]}
   # One start (no random restarts) lost most of the return (eps 8-10 ~200); do more starts gain?
   adam_dae_restarts20:
     algo: regmpc_adam
-    settings: {planner_kwargs: {iterations: 10, learning_rate: 0.1, n_restarts: 20}}
+    shipped_config: false
+    settings: {<<: *paper, planner_kwargs: {iterations: 10, learning_rate: 0.1, n_restarts: 20}}
     tasks: [HalfCheetah-v5]
   # The model: the executed plans imagine 50-85 over 30 steps where reality gives -20 to 14 in
   # episodes 2-8 (rerun's diagnostics). PETS's ensemble of 5 bootstrapped networks, one particle per
@@ -70,13 +82,15 @@ agents:
   # scores less; the DAE penalty still applies.
   adam_dae_ens5:
     algo: regmpc_adam
-    settings: {dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf}
+    shipped_config: false
+    settings: {<<: *paper, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf}
     tasks: [HalfCheetah-v5]
     seeds: [0, 1, 2]
   # Third round (2026-12-16): is the DAE still what keeps Adam honest once the ensemble scores plans?
   # The same ensemble without the regulariser.
   adam_ens5:
     algo: regmpc_adam
-    settings: {regularizer: none, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf}
+    shipped_config: false
+    settings: {<<: *paper, regularizer: none, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf}
     tasks: [HalfCheetah-v5]
     seeds: [0, 1, 2]

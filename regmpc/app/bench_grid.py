@@ -11,10 +11,12 @@ A grid file (see benchmarks/grids/)::
       adam:    {algo: regmpc_adam, settings: {regularizer: none}}
       sac_50k: {algo: sac, timesteps: 50000, tasks: [HalfCheetah-v5]}
       pets:    {algo: pets, seeds: [0]}
+      paper:   {algo: regmpc_adam, shipped_config: false, settings: {horizon: 30}}   # the algorithm's defaults below
 
 An agent's settings are the shipped zoo config's entry for the task (its experiment keys, such as
-``n_timesteps``, left out), updated by the grid's ``settings``; ``timesteps``, ``seeds``,
-``eval_episodes`` and ``tasks`` on an agent replace the task's or the grid's.
+``n_timesteps``, left out), updated by the grid's ``settings``; with ``shipped_config: false`` they
+are the grid's ``settings`` alone, so an ablation keeps its base when a shipped config changes.
+``timesteps``, ``seeds``, ``eval_episodes`` and ``tasks`` on an agent replace the task's or the grid's.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from typing import Any
 SB3_ALGORITHMS = ("sac", "td3", "ddpg")
 GRID_KEYS = {"seeds", "eval_episodes", "tasks", "agents"}
 TASK_KEYS = {"timesteps", "env_kwargs"}
-AGENT_KEYS = {"algo", "settings", "timesteps", "seeds", "tasks", "eval_episodes"}
+AGENT_KEYS = {"algo", "settings", "shipped_config", "timesteps", "seeds", "tasks", "eval_episodes"}
 
 
 @dataclass(frozen=True)
@@ -131,8 +133,11 @@ def load_grid(path: str | pathlib.Path) -> list[RunSpec]:
                 continue
             budget = agent.get("timesteps", task_entry.get("timesteps"))
             timesteps = _positive(f"{path}: timesteps of {name} on {task}", budget)
+            shipped = agent.get("shipped_config", True)
+            if not isinstance(shipped, bool):
+                raise ValueError(f"{path}: shipped_config of {name} must be true or false, got {shipped!r}.")
             settings = {
-                **config_settings(agent["algo"], task),
+                **(config_settings(agent["algo"], task) if shipped else {}),
                 **_mapping(f"{path}: settings of {name}", agent.get("settings", {})),
             }
             env_kwargs = _mapping(f"{path}: env_kwargs of {task}", task_entry.get("env_kwargs", {}))

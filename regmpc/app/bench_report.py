@@ -15,15 +15,19 @@ from typing import Any
 import numpy as np
 
 from regmpc.app.bench_grid import RunSpec, load_grid
-from regmpc.app.bench_run import RESULT
+from regmpc.app.bench_run import RESULT, changed_since_run
 from regmpc.common.archive import atomic_destination
 
 BOOTSTRAP_REPS = 2000
+EARLIER = " (earlier settings)"
 
 
-def read_runs(out: pathlib.Path) -> dict[tuple[str, str], list[dict[str, Any]]]:
+def read_runs(out: pathlib.Path, grid: Sequence[RunSpec] = ()) -> dict[tuple[str, str], list[dict[str, Any]]]:
     """Complete runs in ``out`` grouped by (task, agent): each its settings, training returns,
-    evaluation returns and timing."""
+    evaluation returns and timing. A run whose recorded settings differ from what ``grid`` gives
+    now (a shipped config changed since it ran) is grouped apart, as ``<agent> (earlier settings)``,
+    so seeds of two configurations are never pooled."""
+    specs = {(spec.task, spec.agent, spec.seed): spec for spec in grid}
     groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
     for result in sorted(out.glob(f"*/*/seed*/{RESULT}")):
         folder = result.parent
@@ -35,7 +39,9 @@ def read_runs(out: pathlib.Path) -> dict[tuple[str, str], list[dict[str, Any]]]:
             "timing": json.loads((folder / "timing.json").read_text()),
             "timesteps": settings["timesteps"],
         }
-        groups.setdefault((settings["task"], settings["agent"]), []).append(run)
+        spec = specs.get((settings["task"], settings["agent"], settings["seed"]))
+        agent = settings["agent"] + (EARLIER if spec is not None and changed_since_run(out, spec) else "")
+        groups.setdefault((settings["task"], agent), []).append(run)
     return groups
 
 
@@ -75,8 +81,8 @@ def report(
     campaigns: Sequence[str | pathlib.Path], destination: str | pathlib.Path | None = None, curves_episodes: int | None = None
 ) -> pathlib.Path:
     """Write ``report.md`` and ``curves.png`` of the runs of one or more campaign folders (agents of
-    the same name on the same task pooled) into ``destination`` (default: the first folder);
-    return the markdown's path."""
+    the same name on the same task pooled; runs of an earlier config apart, see :func:`read_runs`)
+    into ``destination`` (default: the first folder); return the markdown's path."""
     from regmpc.common.figures import new_figure, save_figure
 
     folders = [pathlib.Path(folder) for folder in campaigns]
@@ -88,10 +94,19 @@ def report(
     groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
     expected: list[RunSpec] = []
     for folder in folders:
-        for key, runs in read_runs(folder).items():
+        grid = load_grid(folder / "grid.yml") if (folder / "grid.yml").is_file() else []
+        for key, runs in read_runs(folder, grid).items():
             groups.setdefault(key, []).extend(runs)
-        expected += load_grid(folder / "grid.yml") if (folder / "grid.yml").is_file() else []
-    done = {(task, agent, run["seed"]) for (task, agent), runs in groups.items() for run in runs}
+        expected += grid
+    done = {
+        (task, agent, run["seed"]) for (task, agent), runs in groups.items() for run in runs if not agent.endswith(EARLIER)
+    }
+    earlier = sorted(
+        f"{task}/{agent.removesuffix(EARLIER)}/seed{run['seed']}"
+        for (task, agent), runs in groups.items()
+        if agent.endswith(EARLIER)
+        for run in runs
+    )
     missing = [spec for spec in expected if (spec.task, spec.agent, spec.seed) not in done]
     failed = sorted(path.stem.replace("__", "/") for folder in folders for path in (folder / "failures").glob("*.json"))
     lines = [
@@ -137,6 +152,11 @@ def report(
     if missing or failed:
         lines += ["", f"Missing ({len(missing)}): " + (", ".join(spec.run_id for spec in missing) or "none") + "."]
         lines += [f"Failed twice in the last run of the campaign: {', '.join(failed)}."] if failed else []
+    if earlier:
+        lines += [
+            f"Run under settings the grid no longer gives ({len(earlier)}; rows marked '{EARLIER.strip()}', "
+            f"delete their folders to rerun): {', '.join(earlier)}."
+        ]
     save_figure(figure, out / "curves.png")
     markdown = out / "report.md"
     with atomic_destination(markdown) as temporary:
