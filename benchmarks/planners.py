@@ -62,8 +62,8 @@ def planner_settings(planner: str) -> dict[str, Any]:
     """The planning settings of the planner's HalfCheetah-v5 zoo entry (its defaults without one)."""
     config = ROOT / "zoo_configs" / ("regmpc.yml" if planner == "cem" else f"regmpc_{planner}.yml")
     entries = yaml.safe_load(config.read_text()) if config.exists() else {}
-    # properties of the trained model, not of planning
-    keep = {"model_epochs", "regularizer_kwargs", "dynamics_kwargs", "regularizer_epochs"}
+    # properties of the trained model (one network here), not of planning
+    keep = {"model_epochs", "regularizer_kwargs", "dynamics_kwargs", "regularizer_epochs", "n_particles", "propagation"}
     settings = {key: value for key, value in entries.get(ENV_ID, {}).items() if key not in ZOO_ONLY_KEYS and key not in keep}
     return {"planner": planner, "reg_weight": 1.0, **settings}
 
