@@ -107,6 +107,7 @@ def report(
         if agent.endswith(EARLIER)
         for run in runs
     )
+    expected = list({spec.run_id: spec for spec in expected}.values())  # folders of one grid name a run once
     missing = [spec for spec in expected if (spec.task, spec.agent, spec.seed) not in done]
     failed = sorted(path.stem.replace("__", "/") for folder in folders for path in (folder / "failures").glob("*.json"))
     lines = [
