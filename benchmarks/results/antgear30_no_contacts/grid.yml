@@ -15,3 +15,10 @@ tasks:
 agents:
   adam_dae: {algo: regmpc_adam}
   adam: {algo: regmpc_adam, settings: {regularizer: none}}
+  # PETS's ensemble (5 members, TS-inf), as on HalfCheetah where it brought the executed plans'
+  # imagined and real returns together; 300 model epochs instead of 1000 so a run fits in about an
+  # hour on one core (the ensemble's fit is about 3x the single network's), the DAE keeps its 1000.
+  adam_dae_ens5_epochs300:
+    algo: regmpc_adam
+    settings: {dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf, model_epochs: 300, regularizer_epochs: 1000}
+    seeds: [0]
