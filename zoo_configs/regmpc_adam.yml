@@ -42,8 +42,9 @@ regmpc/Pusher7DoF-v0:
 
 # HalfCheetah-v5 plans on PETS's ensemble (5 networks, one particle each, TS-infinity) where the paper
 # has one network: with the DAE it learned faster at 3 seeds (episodes 1-10 1047 against 738; by
-# episode 5 1478-1974 against -192-1076), without the DAE it stayed at the random policy's level
-# (benchmarks/grids/halfcheetah_ablation.yml, BENCHMARKS.md). A run costs about 4x the planning time.
+# episode 5 1478-1974 against -192-1076); the same ensemble without the DAE still exploits the model
+# (episodes 8-10 63 against 1629; benchmarks/grids/halfcheetah_ablation.yml, BENCHMARKS.md).
+# Planning costs about 4x the one network's.
 HalfCheetah-v5:
   n_timesteps: !!float 3e5
   policy: MlpPolicy
