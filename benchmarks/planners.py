@@ -63,8 +63,9 @@ def planner_settings(planner: str) -> dict[str, Any]:
     config = ROOT / "zoo_configs" / ("regmpc.yml" if planner == "cem" else f"regmpc_{planner}.yml")
     entries = yaml.safe_load(config.read_text()) if config.exists() else {}
     # properties of the trained model (one network here), not of planning
-    keep = {"model_epochs", "regularizer_kwargs", "dynamics_kwargs", "regularizer_epochs", "n_particles", "propagation"}
-    settings = {key: value for key, value in entries.get(ENV_ID, {}).items() if key not in ZOO_ONLY_KEYS and key not in keep}
+    model_keys = {"model_epochs", "regularizer_kwargs", "dynamics_kwargs", "regularizer_epochs", "n_particles", "propagation"}
+    dropped = {*ZOO_ONLY_KEYS, *model_keys}
+    settings = {key: value for key, value in entries.get(ENV_ID, {}).items() if key not in dropped}
     return {"planner": planner, "reg_weight": 1.0, **settings}
 
 

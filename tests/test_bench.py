@@ -101,6 +101,17 @@ def test_the_report_keeps_runs_of_settings_since_changed_apart(campaign, tmp_pat
     assert "settings the grid no longer gives (3;" in table
 
 
+def test_two_folders_of_one_grid_name_a_missing_run_once(campaign, tmp_path):
+    first, second = tmp_path / "first", tmp_path / "second"
+    for folder in (first, second):
+        shutil.copytree(campaign, folder)
+    shutil.rmtree(first / "Pendulum-v1" / "sac")
+    shutil.rmtree(second / "Pendulum-v1")
+    assert main(["bench", "report", str(first), str(second), "-o", str(tmp_path / "both")]) == 0
+    table = (tmp_path / "both" / "report.md").read_text()
+    assert "5 complete runs of 6 in its grid" in table and "Missing (1): Pendulum-v1/sac/seed0." in table
+
+
 def test_a_failing_run_is_retried_once_reported_and_listed_as_missing(tmp_path, capsys):
     grid = tmp_path / "grid.yml"
     grid.write_text(

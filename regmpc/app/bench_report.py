@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from regmpc.app.bench_grid import RunSpec, load_grid
-from regmpc.app.bench_run import RESULT, changed_since_run
+from regmpc.app.bench_run import RESULT, changed_fields
 from regmpc.common.archive import atomic_destination
 
 BOOTSTRAP_REPS = 2000
@@ -40,7 +40,7 @@ def read_runs(out: pathlib.Path, grid: Sequence[RunSpec] = ()) -> dict[tuple[str
             "timesteps": settings["timesteps"],
         }
         spec = specs.get((settings["task"], settings["agent"], settings["seed"]))
-        agent = settings["agent"] + (EARLIER if spec is not None and changed_since_run(out, spec) else "")
+        agent = settings["agent"] + (EARLIER if spec is not None and changed_fields(settings, spec) else "")
         groups.setdefault((settings["task"], agent), []).append(run)
     return groups
 

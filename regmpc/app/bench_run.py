@@ -102,6 +102,11 @@ def changed_since_run(out: pathlib.Path, spec: RunSpec) -> list[str]:
         recorded = json.loads((out / spec.run_id / "settings.json").read_text())
     except (OSError, ValueError):
         return []
+    return changed_fields(recorded, spec)
+
+
+def changed_fields(recorded: dict[str, Any], spec: RunSpec) -> list[str]:
+    """The fields of ``run_record(spec)`` that differ from ``recorded`` (a run's settings.json)."""
     now = json.loads(json.dumps(run_record(spec), default=float))  # as the file holds it: lists, not tuples
     return [key for key, value in now.items() if recorded.get(key) != value]
 
