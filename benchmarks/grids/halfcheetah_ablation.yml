@@ -94,3 +94,11 @@ agents:
     settings: {<<: *paper, regularizer: none, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf}
     tasks: [HalfCheetah-v5]
     seeds: [0, 1, 2]
+  # Fourth round (2026-12-17): the two changes that helped, measured only apart so far, together:
+  # the ensemble (as shipped since 0.4.2) planning 15 steps ahead, where its forecast still holds.
+  adam_dae_ens5_h15:
+    algo: regmpc_adam
+    shipped_config: false
+    settings: {<<: *paper, horizon: 15, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf}
+    tasks: [HalfCheetah-v5]
+    seeds: [0, 1, 2]

@@ -18,7 +18,8 @@ class AdamPlanner(Planner):
     """Projected Adam ascent on ``n_restarts`` initialisations per problem, the best plan seen kept.
 
     Restart 0 starts from the warm-start plan (after ``cem_init_iterations`` CEM iterations, as the
-    paper does for Reacher and Pusher); the others start uniformly at random within the bounds.
+    paper does for Reacher and Pusher); the others start uniformly at random within ``restart_scale``
+    of the bounds around their middle.
     All B x ``n_restarts`` sequences go through the model in one batched objective call per
     iteration; gradients flow to the actions only.
 
@@ -27,6 +28,8 @@ class AdamPlanner(Planner):
     :param n_restarts: initialisations optimised together per problem.
     :param cem_init_iterations: CEM iterations to refine the warm start first (0: none).
     :param cem_kwargs: settings of that CEM (``CEMPlanner``'s keywords except ``iterations``).
+    :param restart_scale: the random restarts' spread, as a fraction in (0, 1] of the bounds' half-width
+        around their middle (1: the whole box; small: small actions, cheap where actions cost reward).
     """
 
     def __init__(
@@ -36,6 +39,7 @@ class AdamPlanner(Planner):
         n_restarts: int = 5,
         cem_init_iterations: int = 0,
         cem_kwargs: dict[str, Any] | None = None,
+        restart_scale: float = 1.0,
     ) -> None:
         if learning_rate <= 0:
             raise ValueError(f"Adam planning needs a positive learning_rate, got {learning_rate}.")
@@ -44,6 +48,9 @@ class AdamPlanner(Planner):
                 "Adam planning needs iterations >= 1, n_restarts >= 1 and cem_init_iterations >= 0, "
                 f"got {iterations}, {n_restarts} and {cem_init_iterations}."
             )
+        if not 0 < restart_scale <= 1:
+            raise ValueError(f"Adam planning needs restart_scale in (0, 1], got {restart_scale}.")
+        self.restart_scale = restart_scale
         self.learning_rate = learning_rate
         self.iterations = iterations
         self.n_restarts = n_restarts
@@ -67,9 +74,12 @@ class AdamPlanner(Planner):
         if self.cem_init_iterations > 0:
             start, _ = self.cem.plan(objective, initial_plan, low, high, generator=generator)
         n_problems = start.shape[0]
-        candidates = low + (high - low) * torch.rand(
+        unit = torch.rand(
             (n_problems, self.n_restarts, *start.shape[1:]), dtype=start.dtype, device=start.device, generator=generator
         )
+        if self.restart_scale != 1:  # left alone at 1, so runs from before the setting replay bitwise
+            unit = unit.sub_(0.5).mul_(self.restart_scale).add_(0.5)
+        candidates = low + (high - low) * unit
         candidates[:, 0] = start
         best_per_restart, returns, history = projected_adam(
             lambda actions: objective(actions)[0], candidates, low, high, self.iterations, self.learning_rate

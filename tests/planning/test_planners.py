@@ -115,6 +115,27 @@ def test_bad_planner_settings_are_rejected():
         CEMPlanner(population_size=10, n_elites=20)
     with pytest.raises(ValueError, match="learning_rate"):
         AdamPlanner(learning_rate=0.0)
+    with pytest.raises(ValueError, match="restart_scale"):
+        AdamPlanner(restart_scale=0.0)
+
+
+@pytest.mark.parametrize("scale", [1.0, 0.1])
+def test_adams_random_restarts_start_within_restart_scale_of_the_middle(scale):
+    starts = []
+
+    def record_first_call(actions):  # (problems, restarts, H, A); scored by the negative squared action
+        if not starts:
+            starts.append(actions.detach().clone())
+        return -(actions**2).sum(dim=(-2, -1)), {}
+
+    low, high = torch.tensor([0.0, -4.0]), torch.tensor([2.0, 4.0])
+    warm_start = torch.full((3, 6, 2), 1.0)
+    AdamPlanner(iterations=1, n_restarts=50, restart_scale=scale).plan(record_first_call, warm_start, low, high)
+    random = starts[0][:, 1:] - (low + high) / 2
+    half_width = (high - low) / 2
+    assert (random.abs() <= scale * half_width).all()
+    assert (random.abs().amax(dim=(0, 1, 2)) > 0.9 * scale * half_width).all()  # spread over the whole scaled box
+    assert torch.equal(starts[0][:, 0], warm_start)
 
 
 def test_mppi_weights_are_the_softmax_of_returns_at_the_temperature():
