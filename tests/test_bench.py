@@ -84,7 +84,7 @@ def test_agents_seeds_and_tasks_pick_part_of_a_grid_and_a_name_it_lacks_is_refus
 def test_the_report_tabulates_and_draws_every_complete_run(campaign, capsys):
     assert main(["bench", "report", str(campaign)]) == 0
     table = (campaign / "report.md").read_text()
-    assert "6 complete runs of 6 in its grid" in table
+    assert "6 complete runs (6 of the 6 its grids name)" in table
     assert sum(line.startswith("| Pendulum-v1 |") for line in table.splitlines()) == 6
     assert (campaign / "curves.png").stat().st_size > 10_000
     assert "Missing" not in table
@@ -109,7 +109,21 @@ def test_two_folders_of_one_grid_name_a_missing_run_once(campaign, tmp_path):
     shutil.rmtree(second / "Pendulum-v1")
     assert main(["bench", "report", str(first), str(second), "-o", str(tmp_path / "both")]) == 0
     table = (tmp_path / "both" / "report.md").read_text()
-    assert "5 complete runs of 6 in its grid" in table and "Missing (1): Pendulum-v1/sac/seed0." in table
+    assert "5 complete runs (5 of the 6 its grids name)" in table and "Missing (1): Pendulum-v1/sac/seed0." in table
+
+
+def test_a_missing_run_is_counted_from_a_run_of_the_same_settings_under_another_name(campaign, tmp_path):
+    grid_folder, ablation = tmp_path / "grid", tmp_path / "ablation"
+    shutil.copytree(campaign, grid_folder)
+    shutil.rmtree(grid_folder / "Pendulum-v1" / "td3")  # sac ran td3's settings too, but as another algorithm
+    shutil.copytree(campaign / "Pendulum-v1" / "td3", ablation / "Pendulum-v1" / "td3_again")
+    record = ablation / "Pendulum-v1" / "td3_again" / "seed0" / "settings.json"
+    record.write_text(record.read_text().replace('"agent": "td3"', '"agent": "td3_again"'))
+    assert main(["bench", "report", str(grid_folder), str(ablation), "-o", str(tmp_path / "both")]) == 0
+    table = (tmp_path / "both" / "report.md").read_text()
+    assert "7 complete runs (6 of the 6 its grids name)" in table and "Missing" not in table
+    assert "| Pendulum-v1 | td3 | 1 |" in table and "| Pendulum-v1 | td3_again | 1 |" in table
+    assert f"(1): Pendulum-v1/td3/seed0 = {ablation}/Pendulum-v1/td3_again/seed0." in table
 
 
 def test_a_failing_run_is_retried_once_reported_and_listed_as_missing(tmp_path, capsys):
@@ -129,7 +143,7 @@ def test_a_failing_run_is_retried_once_reported_and_listed_as_missing(tmp_path, 
     assert len(results(out)) == 6  # the others ran
     assert main(["bench", "report", str(out)]) == 0
     table = (out / "report.md").read_text()
-    assert "6 complete runs of 7" in table and "Missing (1): Pendulum-v1/broken/seed0." in table
+    assert "6 complete runs (6 of the 7 its grids name)" in table and "Missing (1): Pendulum-v1/broken/seed0." in table
     assert "Failed twice in the last run of the campaign: Pendulum-v1/broken/seed0." in table
 
 

@@ -2,7 +2,10 @@
 with interquartile means and stratified-bootstrap confidence intervals over seeds, from rliable.
 
 Returns are compared per task (no normalisation across tasks), so each table row is one agent on
-one task, its seeds the runs. Runs the grid asked for but the folder lacks are listed as missing.
+one task, its seeds the runs. Runs the grid asked for but the folder lacks are listed as missing,
+unless a folder of the same report holds a run of the same task, seed and settings under another
+agent's name (an ablation's row that a shipped config later adopted): that run is counted for both
+names, and the report says so.
 """
 
 from __future__ import annotations
@@ -38,6 +41,8 @@ def read_runs(out: pathlib.Path, grid: Sequence[RunSpec] = ()) -> dict[tuple[str
             "eval": json.loads((folder / "evaluation.json").read_text())["returns"],
             "timing": json.loads((folder / "timing.json").read_text()),
             "timesteps": settings["timesteps"],
+            "record": settings,
+            "path": f"{out}/{folder.relative_to(out)}",
         }
         spec = specs.get((settings["task"], settings["agent"], settings["seed"]))
         agent = settings["agent"] + (EARLIER if spec is not None and changed_fields(settings, spec) else "")
@@ -77,6 +82,21 @@ def _cell(value: tuple[float, float, float]) -> str:
     return f"{point:.0f}" if np.isnan(low) else f"{point:.0f} [{low:.0f}, {high:.0f}]"
 
 
+def same_runs_elsewhere(
+    missing: Sequence[RunSpec], groups: dict[tuple[str, str], list[dict[str, Any]]]
+) -> list[tuple[RunSpec, dict[str, Any]]]:
+    """For each missing run, the first complete run (of any folder read) whose record differs from
+    it in the agent's name alone, if there is one."""
+    found = []
+    for spec in missing:
+        for (_, agent), runs in sorted(groups.items()):
+            match = next((run for run in runs if changed_fields(run["record"], spec) == ["agent"]), None)
+            if match is not None and not agent.endswith(EARLIER):
+                found.append((spec, match))
+                break
+    return found
+
+
 def report(
     campaigns: Sequence[str | pathlib.Path], destination: str | pathlib.Path | None = None, curves_episodes: int | None = None
 ) -> pathlib.Path:
@@ -109,10 +129,15 @@ def report(
     )
     expected = list({spec.run_id: spec for spec in expected}.values())  # folders of one grid name a run once
     missing = [spec for spec in expected if (spec.task, spec.agent, spec.seed) not in done]
+    stand_ins = same_runs_elsewhere(missing, groups)
+    for spec, run in stand_ins:
+        groups.setdefault((spec.task, spec.agent), []).append(run)
+        done.add((spec.task, spec.agent, spec.seed))
+    missing = [spec for spec in missing if (spec.task, spec.agent, spec.seed) not in done]
     failed = sorted(path.stem.replace("__", "/") for folder in folders for path in (folder / "failures").glob("*.json"))
     lines = [
         f"Campaign {', '.join(map(str, folders))}: {len(done)} complete runs"
-        + (f" of {len(expected)} in its grid" if expected else "")
+        + (f" ({len(expected) - len(missing)} of the {len(expected)} its grids name)" if expected else "")
         + ".",
         "",
         "IQM over seeds with 95% stratified-bootstrap intervals (rliable); one seed: its value alone.",
@@ -153,6 +178,13 @@ def report(
     if missing or failed:
         lines += ["", f"Missing ({len(missing)}): " + (", ".join(spec.run_id for spec in missing) or "none") + "."]
         lines += [f"Failed twice in the last run of the campaign: {', '.join(failed)}."] if failed else []
+    if stand_ins:
+        lines += [
+            "",
+            f"Counted from a run of the same task, seed and settings under another agent's name ({len(stand_ins)}): "
+            + ", ".join(f"{spec.run_id} = {run['path']}" for spec, run in stand_ins)
+            + ".",
+        ]
     if earlier:
         lines += [
             f"Run under settings the grid no longer gives ({len(earlier)}; rows marked '{EARLIER.strip()}', "
