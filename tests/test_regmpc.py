@@ -306,3 +306,14 @@ def test_other_planners_run_closed_loop_with_the_dae(planner):
     assert agent.n_model_fits == 2 and agent.policy.planner.name == planner
     actions, _ = agent.predict(np.zeros((2, 3), dtype=np.float32), deterministic=True)
     assert actions.shape == (2, 1) and (np.abs(actions) <= 2.0).all()
+
+
+def test_a_registered_reward_is_chosen_by_name_and_saved_by_reference(tmp_path):
+    from regmpc.common.rewards import half_cheetah_upright_reward
+
+    agent = RegularizedMPC("HalfCheetah-v5", reward_fn="HalfCheetah-v5/upright", horizon=3, learning_starts=10)
+    assert agent.reward_fn is half_cheetah_upright_reward and agent.termination_fn is None
+    agent.save(tmp_path / "agent")
+    assert RegularizedMPC.load(tmp_path / "agent").reward_fn is half_cheetah_upright_reward
+    with pytest.raises(ValueError, match=r"'HalfCheetah-v5/uprite' names no registered reward; the registered ones are .*Ant"):
+        RegularizedMPC("HalfCheetah-v5", reward_fn="HalfCheetah-v5/uprite")

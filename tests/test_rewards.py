@@ -63,3 +63,16 @@ def test_reward_matches_environment(env_id):
         assert torch.equal(spec.termination_fn(obs, action, next_obs), terminated)
     else:
         assert not terminated.any()
+
+
+def test_the_upright_cheetah_reward_is_the_reward_until_the_pitch_passes_half_pi():
+    from regmpc.common.rewards import half_cheetah_reward, half_cheetah_upright_reward
+
+    obs, action, next_obs, _, _ = rollout("HalfCheetah-v5", 200)
+    upright = next_obs[:, 1].abs() < torch.pi / 2
+    plain, guarded = half_cheetah_reward(obs, action, next_obs), half_cheetah_upright_reward(obs, action, next_obs)
+    assert upright.any() and torch.equal(plain[upright], guarded[upright])
+    flipped = next_obs.clone()
+    flipped[:, 1] = torch.pi / 2 + 0.5
+    cost = half_cheetah_reward(obs, action, flipped) - half_cheetah_upright_reward(obs, action, flipped)
+    torch.testing.assert_close(cost, torch.full_like(cost, 5.0))  # 10 per radian, 0.5 rad past

@@ -57,6 +57,16 @@ def registered_reward_ids() -> list[str]:
     return sorted(_REGISTRY)
 
 
+def named_reward(name: str) -> RewardSpec:
+    """The reward registered as ``name`` (an environment id, or a planning variant such as
+    ``"HalfCheetah-v5/upright"``), with its origin set so a saved agent finds it again."""
+    spec = get_reward_spec(name)
+    if spec is None:
+        known = ", ".join(registered_reward_ids())
+        raise ValueError(f"reward_fn {name!r} names no registered reward; the registered ones are {known}.")
+    return dataclasses.replace(spec, origin={"registered": name})
+
+
 def _control_cost(action: torch.Tensor, weight: float) -> torch.Tensor:
     return weight * (action**2).sum(-1)
 
@@ -72,6 +82,18 @@ def _in_open_range(x: torch.Tensor, low: float, high: float) -> torch.Tensor:
 # HalfCheetah-v5: obs = qpos[1:] (8) + qvel (9); obs[8] is the root's x velocity.
 def half_cheetah_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
     return _mean_velocity(obs, next_obs, 8) - _control_cost(action, 0.1)
+
+
+# For planning only: the cheetah pitched past pi/2 has its back to the ground, where it stays, and a
+# plan that flips it can still look fast to a model over the horizon; flips cost HalfCheetah runs their
+# gait in most of the episodes where they happen (BENCHMARKS.md, "flips").
+HALF_CHEETAH_UPRIGHT_PITCH = torch.pi / 2  # rad, observation 1 (the root's rotation about y)
+HALF_CHEETAH_TILT_COST = 10.0  # reward per step per radian of pitch beyond it
+
+
+def half_cheetah_upright_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
+    tilt = (next_obs[..., 1].abs() - HALF_CHEETAH_UPRIGHT_PITCH).clamp(min=0.0)
+    return half_cheetah_reward(obs, action, next_obs) - HALF_CHEETAH_TILT_COST * tilt
 
 
 # Ant-v5: obs = qpos[2:] (13) + qvel (14) + clipped contact forces (78); obs[0] is z, obs[13] x velocity.
@@ -144,6 +166,12 @@ _VELOCITY_PROXY = "forward reward: mean of the root's x velocity (qvel[0]) befor
 
 for _env_id, _spec in {
     "HalfCheetah-v5": RewardSpec(half_cheetah_reward, None, exact=False, note=_VELOCITY_PROXY),
+    "HalfCheetah-v5/upright": RewardSpec(
+        half_cheetah_upright_reward,
+        None,
+        exact=False,
+        note=_VELOCITY_PROXY + f"; less {HALF_CHEETAH_TILT_COST:g} a step per radian of pitch beyond pi/2 (planning only)",
+    ),
     "Ant-v5": RewardSpec(ant_reward, ant_termination, exact=False, note=_VELOCITY_PROXY),
     "Hopper-v5": RewardSpec(hopper_reward, hopper_termination, exact=False, note=_VELOCITY_PROXY + "; qvel clipped at 10"),
     "Walker2d-v5": RewardSpec(walker_reward, walker_termination, exact=False, note=_VELOCITY_PROXY + "; qvel clipped at 10"),

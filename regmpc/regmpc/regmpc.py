@@ -19,7 +19,7 @@ from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedul
 from regmpc.common.archive import ARCHIVE_MARKER
 from regmpc.common.buffers import EpisodeReplayBuffer
 from regmpc.common.parts import accepted_keywords, unknown_keywords
-from regmpc.common.rewards import known_reward
+from regmpc.common.rewards import RewardSpec, known_reward, named_reward
 from regmpc.regmpc.episode_record import EpisodeRecord
 from regmpc.regmpc.legacy import LEGACY_NAMES, has_legacy_settings, translate_settings
 from regmpc.regmpc.policies import MPCPolicy, MPCSettings
@@ -73,7 +73,9 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
     :param buffer_size: replay capacity in steps.
     :param reward_fn: ``(obs, action, next_obs) -> reward`` in torch, actions in env units; default:
         the environment's own ``torch_reward_functions()`` if it has one, else the function
-        registered for its id (``regmpc.common.rewards``), else the model learns the reward (with a warning).
+        registered for its id (``regmpc.common.rewards``), else the model learns the reward (with a warning);
+        or the name of a registered one, such as "HalfCheetah-v5/upright" (the reward less a cost for
+        pitching past pi/2, for planning; the environment still pays its own).
     :param termination_fn: ``(obs, action, next_obs) -> bool``; no reward after imagined termination.
     :param action_noise: SB3's ``ActionNoise`` (e.g. ``NormalActionNoise``), added to the executed
         (scaled) action of every planned training step, as the paper's exploration experiment does;
@@ -182,6 +184,8 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
         self.reward_origin: dict[str, Any] = {}  # where the reward functions came from (what save stores)
         self._plan_state: tuple[np.ndarray, ...] | None = None
         self._episode_log: list[dict[str, list[float]]] = []
+        if isinstance(reward_fn, str):
+            self._use_reward(named_reward(reward_fn), termination_fn)
         if self.env is not None:
             self._check_spaces()
             spec = self._env_spec()
@@ -194,11 +198,7 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
                 self.train_freq = (episode_length, "step")  # SB3 allows episodic training with one env only
             known = known_reward(self.env) if reward_fn is None else None
             if known is not None:
-                self.reward_fn = known.reward_fn
-                self.reward_origin = {"reward_fn": known.origin}
-                if termination_fn is None:
-                    self.termination_fn = known.termination_fn
-                    self.reward_origin["termination_fn"] = known.origin
+                self._use_reward(known, termination_fn)
             elif _init_setup_model and reward_fn is None:
                 warnings.warn(
                     f"No reward function is registered for {self.env_id or 'this environment'}: the dynamics model "
@@ -209,6 +209,13 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
             self._setup_model()
 
     # ----------------------------------------------------------------------------- setup
+    def _use_reward(self, spec: RewardSpec, termination_fn: Any) -> None:
+        self.reward_fn = spec.reward_fn
+        self.reward_origin = {"reward_fn": spec.origin}
+        if termination_fn is None:
+            self.termination_fn = spec.termination_fn
+            self.reward_origin["termination_fn"] = spec.origin
+
     def _check_spaces(self) -> None:
         for name, space in (("observation", self.observation_space), ("action", self.action_space)):
             if not isinstance(space, spaces.Box):

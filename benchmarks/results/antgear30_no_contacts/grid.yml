@@ -22,3 +22,17 @@ agents:
     algo: regmpc_adam
     settings: {dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf, model_epochs: 300, regularizer_epochs: 1000}
     seeds: [0]
+  # Its return rose to 946 in episode 5 and fell to -152 while the imagined return fell too: the 4
+  # random restarts start uniform in [-1, 1] (control cost about 1.3 a step, above the healthy reward's
+  # 1), so only the warm start can win and a drifted one never comes back within 10 steps of lr 0.075.
+  # The same with the random restarts drawn within 0.2 of the bounds' half-width around zero.
+  adam_dae_ens5_epochs300_restarts0.2:
+    algo: regmpc_adam
+    settings:
+      dynamics_kwargs: {ensemble_size: 5}
+      n_particles: 5
+      propagation: ts_inf
+      model_epochs: 300
+      regularizer_epochs: 1000
+      planner_kwargs: {iterations: 10, learning_rate: 0.075, restart_scale: 0.2}
+    seeds: [0]
