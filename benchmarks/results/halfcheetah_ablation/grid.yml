@@ -102,3 +102,12 @@ agents:
     settings: {<<: *paper, horizon: 15, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf}
     tasks: [HalfCheetah-v5]
     seeds: [0, 1, 2]
+  # Its seed 0 flipped the cheetah onto its back in 7 of 9 planned episodes (pitch 3.3-3.5 rad), its
+  # seed 2 in none: plan on the reward less 10 a step per radian of pitch beyond pi/2 (the env's reward
+  # is still what the run reports; the cost is zero wherever the cheetah is upright).
+  adam_dae_ens5_h15_upright:
+    algo: regmpc_adam
+    shipped_config: false
+    settings: {<<: *paper, horizon: 15, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf, reward_fn: HalfCheetah-v5/upright}
+    tasks: [HalfCheetah-v5]
+    seeds: [0, 1, 2]
