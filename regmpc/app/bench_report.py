@@ -90,8 +90,10 @@ def same_runs_elsewhere(
     found = []
     for spec in missing:
         for (_, agent), runs in sorted(groups.items()):
+            if agent.endswith(EARLIER):
+                continue
             match = next((run for run in runs if changed_fields(run["record"], spec) == ["agent"]), None)
-            if match is not None and not agent.endswith(EARLIER):
+            if match is not None:
                 found.append((spec, match))
                 break
     return found

@@ -217,8 +217,7 @@ def known_reward(vec_env: Any) -> RewardSpec | None:
         kwargs = dict(getattr(spec, "kwargs", None) or {})
         reward_fn, termination_fn = provided
         return RewardSpec(reward_fn, termination_fn, origin={"env": env_id, "kwargs": kwargs} if env_id else None)
-    registered = get_reward_spec(env_id)
-    return dataclasses.replace(registered, origin={"registered": env_id}) if registered is not None else None
+    return named_reward(env_id) if env_id and get_reward_spec(env_id) is not None else None
 
 
 def find_registered(function: Any) -> dict[str, Any] | None:
