@@ -111,3 +111,19 @@ agents:
     settings: {<<: *paper, horizon: 15, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf, reward_fn: HalfCheetah-v5/upright}
     tasks: [HalfCheetah-v5]
     seeds: [0, 1, 2]
+  # Fifth round (2026-12-17): the same planner at horizon 15 without the regulariser, so the DAE's
+  # worth is known at the horizon that might ship (issue 16 asks for the DAE ahead of it).
+  adam_ens5_h15:
+    algo: regmpc_adam
+    shipped_config: false
+    settings: {<<: *paper, regularizer: none, horizon: 15, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf}
+    tasks: [HalfCheetah-v5]
+    seeds: [0, 1, 2]
+  # Flips: seed 0 at horizon 15 flipped in 7 of 9 episodes, never at horizon 30 that often; does a
+  # 20-step look ahead see the fall coming while its forecast still holds?
+  adam_dae_ens5_h20:
+    algo: regmpc_adam
+    shipped_config: false
+    settings: {<<: *paper, horizon: 20, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf}
+    tasks: [HalfCheetah-v5]
+    seeds: [0, 1, 2]
