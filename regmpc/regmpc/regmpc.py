@@ -11,7 +11,7 @@ from typing import Any, ClassVar, TypeVar
 import numpy as np
 import torch
 from gymnasium import spaces
-from stable_baselines3.common.noise import ActionNoise, NormalActionNoise
+from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
@@ -21,7 +21,7 @@ from regmpc.common.buffers import EpisodeReplayBuffer
 from regmpc.common.parts import accepted_keywords, unknown_keywords
 from regmpc.common.rewards import RewardSpec, known_reward, named_reward
 from regmpc.regmpc.episode_record import EpisodeRecord
-from regmpc.regmpc.legacy import LEGACY_NAMES, has_legacy_settings, translate_settings
+from regmpc.regmpc.legacy import LEGACY_NAMES, translate_agent_attributes
 from regmpc.regmpc.policies import MPCPolicy, MPCSettings
 from regmpc.regmpc.saving import AgentArchive
 from regmpc.version import __version__
@@ -284,24 +284,7 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
     def _translate_settings(self, warn: bool = False) -> None:
         """Move 0.1's flat settings (``icem_beta``, ``dae_window``, ...; from the constructor or an
         archive saved by 0.1) into the parts' ``*_kwargs``."""
-        attributes = self.__dict__
-        if not has_legacy_settings(attributes):
-            return
-        names = (*LEGACY_NAMES, "planner", "regularizer", "dynamics", "policy_kwargs", "regularizer_epochs")
-        old = {name: attributes[name] for name in names if name in attributes}
-        nested = ("planner_kwargs", "regularizer_kwargs", "dynamics_kwargs")
-        if warn:  # from the constructor: the *_kwargs given beside the old names win
-            old.update({name: attributes[name] for name in nested})
-        # From a 0.1 archive, which has no *_kwargs, what the constructor put there (PETS's ensemble)
-        # must not win over the file's settings.
-        translated = translate_settings(old, warn=warn)
-        noise_std = attributes.get("exploration_noise_std") or 0.0
-        if noise_std > 0 and attributes.get("action_noise") is None:
-            shape = self.action_space.shape or (1,)
-            attributes["action_noise"] = NormalActionNoise(np.zeros(shape), noise_std * np.ones(shape))
-        for name in LEGACY_NAMES:
-            attributes.pop(name, None)
-        attributes.update(translated)
+        translate_agent_attributes(self.__dict__, warn=warn)
 
     def set_random_seed(self, seed: int | None = None) -> None:
         """SB3's seeding (Python, NumPy, torch, the action space), and the planners' own generator."""
