@@ -181,7 +181,7 @@ for _env_id, _spec in {
 }.items():
     register_reward(_env_id, _spec)
 
-# gear-30 Ant is Gymnasium's Ant with stronger motors: the same observations and reward.
+# gear-30 Ant is Gymnasium's Ant with a fifth of its motors' gear (30, not 150): the same observations and reward.
 register_reward("regmpc/AntGear30-v5", _REGISTRY["Ant-v5"])
 
 

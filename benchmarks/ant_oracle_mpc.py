@@ -1,0 +1,141 @@
+"""What can MPC earn on regmpc/AntGear30-v5 with a perfect model? (issue 16)
+
+Issue 16 asks for 2500 over an Ant episode, where standing still earns about 1000. The learned
+agents stand (916) but never walk. This asks whether the planning problem itself, at the paper's
+35-step horizon and on Ant-v5's reward, has a walking answer: regmpc's own CEM planner optimises
+action sequences scored on the true simulator (``mujoco.rollout`` from the environment's exact
+state, each action held for the environment's frame skip), and the first action of each plan is
+executed in the environment, as RegularizedMPC does on its learned model.
+
+The simulator objective computes Ant-v5's reward from the rolled-out states: the torso's x
+displacement over the step / dt + 1 while healthy (torso z in [0.2, 1.0]) - 0.5 |a|^2, nothing
+after the first unhealthy step. Ant-v5's contact cost (5e-4 |clipped cfrc_ext|^2, at most about 0.04 a
+step on these runs' environments) is left out of the plan's score; the environment's return,
+which is what is printed, includes it.
+
+    python benchmarks/ant_oracle_mpc.py --steps 200 --json benchmarks/results/ant_oracle_mpc/cem_500.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import time
+from typing import Any
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+import torch
+from mujoco import rollout
+
+import regmpc  # noqa: F401  (registers the environments)
+from regmpc.app.bench_run import write_json
+from regmpc.planning import CEMPlanner
+
+HEALTHY_Z = (0.2, 1.0)
+CONTROL_COST = 0.5
+STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
+X, Z = 1, 3  # positions of qpos[0] and qpos[2] in that state vector (time comes first)
+
+
+class SimulatorObjective:
+    """Ant-v5's return of candidate action sequences, rolled out on the true MuJoCo model.
+
+    :param env: an AntGear30-v5 environment (its unwrapped model and data are read, never stepped).
+    :param threads: MuJoCo rollout threads.
+    """
+
+    def __init__(self, env: gym.Env, threads: int = 1) -> None:
+        self.model = env.unwrapped.model  # type: ignore[attr-defined]
+        self.data = env.unwrapped.data  # type: ignore[attr-defined]
+        self.frame_skip = int(env.unwrapped.frame_skip)  # type: ignore[attr-defined]
+        self.dt = float(env.unwrapped.dt)  # type: ignore[attr-defined]
+        self.thread_data = [mujoco.MjData(self.model) for _ in range(threads)]
+        self.state = np.empty(mujoco.mj_stateSize(self.model, STATE_SPEC))
+
+    def __call__(self, actions: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any]]:
+        """:param actions: (1, N, H, 8) in [-1, 1] (Ant's control range). :return: returns (1, N)."""
+        mujoco.mj_getState(self.model, self.data, self.state, STATE_SPEC)
+        sequences = actions[0].double().numpy()
+        controls = np.repeat(sequences, self.frame_skip, axis=1)
+        states, _ = rollout.rollout(self.model, self.thread_data, self.state[None], controls)
+        after = states[:, self.frame_skip - 1 :: self.frame_skip]  # (N, H, nstate): the state after each env step
+        x = np.concatenate([np.full((len(after), 1), self.state[X]), after[:, :, X]], axis=1)
+        healthy = (after[:, :, Z] >= HEALTHY_Z[0]) & (after[:, :, Z] <= HEALTHY_Z[1])
+        reward = (x[:, 1:] - x[:, :-1]) / self.dt + healthy - CONTROL_COST * (sequences**2).sum(-1)
+        alive_before = np.concatenate([np.ones((len(after), 1)), np.cumprod(healthy, axis=1)[:, :-1]], axis=1)
+        returns = (reward * alive_before).sum(1)
+        return torch.as_tensor(returns, dtype=torch.float32)[None], {}
+
+
+def run(args: argparse.Namespace) -> dict[str, Any]:
+    env = gym.make("regmpc/AntGear30-v5", include_cfrc_ext_in_observation=False)
+    env.reset(seed=args.seed)
+    objective = SimulatorObjective(env, threads=args.threads)
+    planner = CEMPlanner(population_size=args.population, n_elites=args.elites, iterations=args.iterations)
+    generator = torch.Generator().manual_seed(args.seed)
+    low, high = -torch.ones(8), torch.ones(8)
+    plan = torch.zeros(1, args.horizon, 8)
+    rows, total, start = [], 0.0, time.perf_counter()
+    for step in range(args.steps):
+        plan, info = planner.plan(objective, plan, low, high, generator=generator)
+        imagined = float(info["iteration_best"][-1, 0])
+        x_before = float(env.unwrapped.data.qpos[0])  # type: ignore[attr-defined]
+        _, reward, terminated, _, step_info = env.step(plan[0, 0].numpy())
+        total += float(reward)
+        rows.append(
+            {
+                "step": step + 1,
+                "reward": float(reward),
+                "x_velocity": float(step_info["x_velocity"]),
+                "torso_z": float(env.unwrapped.data.qpos[2]),  # type: ignore[attr-defined]
+                "imagined_return": imagined,
+                "x": x_before,
+            }
+        )
+        if (step + 1) % 10 == 0 or terminated:
+            recent = rows[-10:]
+            print(
+                f"step {step + 1}: return so far {total:.1f} ({total / (step + 1):.2f} a step), last 10 steps "
+                f"x velocity {np.mean([r['x_velocity'] for r in recent]):.2f} m/s, torso z {recent[-1]['torso_z']:.2f} m, "
+                f"planned {imagined:.1f} over {args.horizon} steps ({time.perf_counter() - start:.0f} s)",
+                flush=True,
+            )
+        if terminated:
+            break
+        plan = torch.cat([plan[:, 1:], torch.zeros_like(plan[:, :1])], dim=1)  # the warm start RegularizedMPC uses
+    return {
+        "settings": vars(args) | {"json": str(args.json) if args.json else None},
+        "steps": len(rows),
+        "return": total,
+        "return_per_step": total / len(rows),
+        "mean_x_velocity": float(np.mean([r["x_velocity"] for r in rows])),
+        "terminated": bool(rows[-1]["torso_z"] < HEALTHY_Z[0] or rows[-1]["torso_z"] > HEALTHY_Z[1]),
+        "seconds": time.perf_counter() - start,
+        "mujoco": mujoco.__version__,
+        "rows": rows,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--steps", type=int, default=200, help="environment steps to play (Ant's episode: 1000)")
+    parser.add_argument("--horizon", type=int, default=35, help="planning horizon (the paper's Ant: 35)")
+    parser.add_argument("--population", type=int, default=500)
+    parser.add_argument("--elites", type=int, default=50)
+    parser.add_argument("--iterations", type=int, default=5)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--threads", type=int, default=1, help="MuJoCo rollout threads")
+    parser.add_argument("--json", type=pathlib.Path, help="also write the result here")
+    args = parser.parse_args()
+    result = run(args)
+    print(json.dumps({key: value for key, value in result.items() if key != "rows"}, indent=1))
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        write_json(args.json, result)
+
+
+if __name__ == "__main__":
+    main()
