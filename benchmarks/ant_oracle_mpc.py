@@ -70,7 +70,24 @@ class SimulatorObjective:
         return torch.as_tensor(returns, dtype=torch.float32)[None], {}
 
 
+def summary(args: argparse.Namespace, rows: list[dict[str, Any]], seconds: float) -> dict[str, Any]:
+    total = float(sum(row["reward"] for row in rows))
+    return {
+        "settings": vars(args) | {"json": str(args.json) if args.json else None},
+        "steps": len(rows),
+        "return": total,
+        "return_per_step": total / len(rows),
+        "mean_x_velocity": float(np.mean([row["x_velocity"] for row in rows])),
+        "final_torso_z": rows[-1]["torso_z"],
+        "seconds": seconds,
+        "mujoco": mujoco.__version__,
+        "rows": rows,
+    }
+
+
 def run(args: argparse.Namespace) -> dict[str, Any]:
+    """Play ``args.steps`` steps with MPC on the simulator objective; the result (and, every 10 steps,
+    the result so far) is written to ``args.json``."""
     env = gym.make("regmpc/AntGear30-v5", include_cfrc_ext_in_observation=False)
     env.reset(seed=args.seed)
     objective = SimulatorObjective(env, threads=args.threads)
@@ -78,45 +95,37 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     generator = torch.Generator().manual_seed(args.seed)
     low, high = -torch.ones(8), torch.ones(8)
     plan = torch.zeros(1, args.horizon, 8)
-    rows, total, start = [], 0.0, time.perf_counter()
+    rows: list[dict[str, Any]] = []
+    start = time.perf_counter()
     for step in range(args.steps):
         plan, info = planner.plan(objective, plan, low, high, generator=generator)
         imagined = float(info["iteration_best"][-1, 0])
-        x_before = float(env.unwrapped.data.qpos[0])  # type: ignore[attr-defined]
         _, reward, terminated, _, step_info = env.step(plan[0, 0].numpy())
-        total += float(reward)
+        torso_z = float(env.unwrapped.data.qpos[2])  # type: ignore[attr-defined]
         rows.append(
             {
                 "step": step + 1,
                 "reward": float(reward),
                 "x_velocity": float(step_info["x_velocity"]),
-                "torso_z": float(env.unwrapped.data.qpos[2]),  # type: ignore[attr-defined]
+                "torso_z": torso_z,
                 "imagined_return": imagined,
-                "x": x_before,
             }
         )
         if (step + 1) % 10 == 0 or terminated:
+            result = summary(args, rows, time.perf_counter() - start)
             recent = rows[-10:]
             print(
-                f"step {step + 1}: return so far {total:.1f} ({total / (step + 1):.2f} a step), last 10 steps "
-                f"x velocity {np.mean([r['x_velocity'] for r in recent]):.2f} m/s, torso z {recent[-1]['torso_z']:.2f} m, "
-                f"planned {imagined:.1f} over {args.horizon} steps ({time.perf_counter() - start:.0f} s)",
+                f"step {step + 1}: return so far {result['return']:.1f} ({result['return_per_step']:.2f} a step), "
+                f"last 10 steps x velocity {np.mean([row['x_velocity'] for row in recent]):.2f} m/s, torso z {torso_z:.2f} m, "
+                f"planned {imagined:.1f} over {args.horizon} steps ({result['seconds']:.0f} s)",
                 flush=True,
             )
+            if args.json is not None:
+                write_json(args.json, result)
         if terminated:
             break
         plan = torch.cat([plan[:, 1:], torch.zeros_like(plan[:, :1])], dim=1)  # the warm start RegularizedMPC uses
-    return {
-        "settings": vars(args) | {"json": str(args.json) if args.json else None},
-        "steps": len(rows),
-        "return": total,
-        "return_per_step": total / len(rows),
-        "mean_x_velocity": float(np.mean([r["x_velocity"] for r in rows])),
-        "terminated": bool(rows[-1]["torso_z"] < HEALTHY_Z[0] or rows[-1]["torso_z"] > HEALTHY_Z[1]),
-        "seconds": time.perf_counter() - start,
-        "mujoco": mujoco.__version__,
-        "rows": rows,
-    }
+    return summary(args, rows, time.perf_counter() - start)
 
 
 def main() -> None:
@@ -130,10 +139,11 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=1, help="MuJoCo rollout threads")
     parser.add_argument("--json", type=pathlib.Path, help="also write the result here")
     args = parser.parse_args()
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
     result = run(args)
     print(json.dumps({key: value for key, value in result.items() if key != "rows"}, indent=1))
     if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
         write_json(args.json, result)
 
 
