@@ -101,6 +101,21 @@ def test_the_report_keeps_runs_of_settings_since_changed_apart(campaign, tmp_pat
     assert "settings the grid no longer gives (3;" in table
 
 
+def test_runs_of_two_configs_both_replaced_since_are_not_pooled(campaign, tmp_path):
+    older, newer = tmp_path / "older", tmp_path / "newer"
+    for folder in (older, newer):
+        shutil.copytree(campaign, folder)
+        (folder / "grid.yml").write_text(SMOKE.read_text().replace("batch_size: 32, policy", "batch_size: 16, policy"))
+    record = older / "Pendulum-v1" / "sac" / "seed0" / "settings.json"  # as if it ran under a third config
+    record.write_text(record.read_text().replace('"batch_size": 32', '"batch_size": 8'))
+    assert main(["bench", "report", str(older), str(newer), "-o", str(tmp_path / "both")]) == 0
+    table = (tmp_path / "both" / "report.md").read_text()
+    assert "| Pendulum-v1 | sac (earlier settings) | 1 |" in table
+    assert "| Pendulum-v1 | sac (earlier settings 2) | 1 |" in table
+    assert "| Pendulum-v1 | td3 (earlier settings) | 2 |" in table  # one config in both folders: its seeds pooled
+    assert "Missing (3): Pendulum-v1/sac/seed0, Pendulum-v1/td3/seed0, Pendulum-v1/ddpg/seed0." in table
+
+
 def test_two_folders_of_one_grid_name_a_missing_run_once(campaign, tmp_path):
     first, second = tmp_path / "first", tmp_path / "second"
     for folder in (first, second):

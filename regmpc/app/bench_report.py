@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from regmpc.app.bench_grid import RunSpec, load_grid
-from regmpc.app.bench_run import RESULT, changed_fields
+from regmpc.app.bench_run import RESULT, changed_fields, configuration
 from regmpc.common.archive import atomic_destination
 
 BOOTSTRAP_REPS = 2000
@@ -38,6 +38,7 @@ def read_runs(out: pathlib.Path, grid: Sequence[RunSpec] = ()) -> dict[tuple[str
         run = {
             "seed": settings["seed"],
             "train": json.loads(result.read_text())["train_returns"],
+            "finished": json.loads(result.read_text()).get("finished", ""),
             "eval": json.loads((folder / "evaluation.json").read_text())["returns"],
             "timing": json.loads((folder / "timing.json").read_text()),
             "timesteps": settings["timesteps"],
@@ -48,6 +49,32 @@ def read_runs(out: pathlib.Path, grid: Sequence[RunSpec] = ()) -> dict[tuple[str
         agent = settings["agent"] + (EARLIER if spec is not None and changed_fields(settings, spec) else "")
         groups.setdefault((settings["task"], agent), []).append(run)
     return groups
+
+
+def is_earlier(agent: str) -> bool:
+    return EARLIER[:-1] in agent
+
+
+def split_earlier(groups: dict[tuple[str, str], list[dict[str, Any]]]) -> dict[tuple[str, str], list[dict[str, Any]]]:
+    """``groups`` with each earlier-settings group split by configuration, so runs of two configs that
+    have both been replaced since (from two folders, or one folder whose config changed twice) are not
+    pooled: the oldest config keeps ``<agent> (earlier settings)``, the next ``(earlier settings 2)``..."""
+    split: dict[tuple[str, str], list[dict[str, Any]]] = {}
+    for (task, agent), runs in groups.items():
+        if not agent.endswith(EARLIER):
+            split[(task, agent)] = runs
+            continue
+        configs: list[tuple[dict[str, Any], list[dict[str, Any]]]] = []
+        for run in sorted(runs, key=lambda run: run["finished"]):
+            same = next((members for config, members in configs if config == configuration(run["record"])), None)
+            if same is None:
+                configs.append((configuration(run["record"]), [run]))
+            else:
+                same.append(run)
+        for index, (_, members) in enumerate(configs):
+            label = agent if index == 0 else f"{agent[:-1]} {index + 1})"
+            split[(task, label)] = members
+    return split
 
 
 def interval(scores: np.ndarray) -> tuple[float, float, float]:
@@ -90,7 +117,7 @@ def same_runs_elsewhere(
     found = []
     for spec in missing:
         for (_, agent), runs in sorted(groups.items()):
-            if agent.endswith(EARLIER):
+            if is_earlier(agent):
                 continue
             match = next((run for run in runs if changed_fields(run["record"], spec) == ["agent"]), None)
             if match is not None:
@@ -120,13 +147,12 @@ def report(
         for key, runs in read_runs(folder, grid).items():
             groups.setdefault(key, []).extend(runs)
         expected += grid
-    done = {
-        (task, agent, run["seed"]) for (task, agent), runs in groups.items() for run in runs if not agent.endswith(EARLIER)
-    }
+    groups = split_earlier(groups)
+    done = {(task, agent, run["seed"]) for (task, agent), runs in groups.items() for run in runs if not is_earlier(agent)}
     earlier = sorted(
-        f"{task}/{agent.removesuffix(EARLIER)}/seed{run['seed']}"
+        f"{task}/{agent.split(EARLIER[:-1])[0]}/seed{run['seed']}"
         for (task, agent), runs in groups.items()
-        if agent.endswith(EARLIER)
+        if is_earlier(agent)
         for run in runs
     )
     expected = list({spec.run_id: spec for spec in expected}.values())  # folders of one grid name a run once
@@ -189,7 +215,7 @@ def report(
         ]
     if earlier:
         lines += [
-            f"Run under settings the grid no longer gives ({len(earlier)}; rows marked '{EARLIER.strip()}', "
+            f"Run under settings the grid no longer gives ({len(earlier)}; rows marked 'earlier settings', "
             f"delete their folders to rerun): {', '.join(earlier)}."
         ]
     save_figure(figure, out / "curves.png")

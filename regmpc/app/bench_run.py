@@ -95,6 +95,12 @@ def run_record(spec: RunSpec) -> dict[str, Any]:
     }
 
 
+def configuration(recorded: dict[str, Any]) -> dict[str, Any]:
+    """What a run's record (its settings.json) says was run, but for the agent's name and the seed:
+    two runs of equal configurations are seeds of one experiment."""
+    return {key: recorded.get(key) for key in ("task", "algo", "timesteps", "eval_episodes", "settings", "env_kwargs")}
+
+
 def changed_since_run(out: pathlib.Path, spec: RunSpec) -> list[str]:
     """The fields of ``run_record`` in which the grid's run now differs from what its run folder
     recorded (a shipped zoo config or the grid edited since), none for an unreadable record."""
