@@ -41,15 +41,16 @@ regmpc/Pusher7DoF-v0:
   reg_weight: 0.01
 
 # HalfCheetah-v5 plans on PETS's ensemble (5 networks, one particle each, TS-infinity) where the paper
-# has one network: with the DAE it learned faster at 3 seeds (episodes 1-10 1047 against 738; by
-# episode 5 1478-1974 against -192-1076); the same ensemble without the DAE still exploits the model
-# (episodes 8-10 63 against 1629; benchmarks/grids/halfcheetah_ablation.yml, BENCHMARKS.md).
-# Planning costs about 4x the one network's.
+# has one network, 15 steps ahead where the paper plans 30: the ensemble with the DAE learned faster
+# than one network at 3 seeds (episodes 1-10 1047 against 738 at horizon 30), and at horizon 15 faster
+# again at two thirds of the wall clock (episodes 8-10 188, 4980, 2800 against 713, 2699, 1476); the same
+# planner without the DAE still exploits the model (episodes 8-10 -166, 210, 95; benchmarks/grids/
+# halfcheetah_ablation.yml, BENCHMARKS.md). Planning costs about 4x the one network's at the same horizon.
 HalfCheetah-v5:
   n_timesteps: !!float 3e5
   policy: MlpPolicy
   planner: adam
-  horizon: 30
+  horizon: 15
   planner_kwargs: {iterations: 10, learning_rate: 0.1}
   regularizer_kwargs: {noise_std: 0.2}
   model_epochs: 200

@@ -1,7 +1,8 @@
 # The paper's Half-cheetah comparison (Table 1 / Fig. 5) at equal steps: 10 episodes of 1000 steps.
 # RegularizedMPC's settings are the shipped zoo configs' HalfCheetah-v5 entries (the paper's Table 3:
 # CEM 500/50 x 5, 100 epochs, alpha 2.0, DAE noise 0.1; Adam 10 iterations at lr 0.1, 200 epochs,
-# alpha 1.0, DAE noise 0.2; horizon 30; since 0.4.2 Adam plans on PETS's ensemble of 5, TS-infinity);
+# alpha 1.0, DAE noise 0.2; horizon 30; since 0.4.2 Adam plans on PETS's ensemble of 5, TS-infinity, and
+# since 0.4.3 15 steps ahead);
 # "without regulariser" is the same with regularizer: none. The Adam runs of the paper's single
 # network (0.4.1's config) are kept in benchmarks/results/halfcheetah_paper_adam/.
 # SAC and TD3 start learning after 1000 random steps (the zoo's 10 000 would leave them nothing to
