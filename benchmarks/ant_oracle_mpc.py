@@ -13,7 +13,7 @@ after the first unhealthy step. Ant-v5's contact cost (5e-4 |clipped cfrc_ext|^2
 step on these runs' environments) is left out of the plan's score; the environment's return,
 which is what is printed, includes it.
 
-    python benchmarks/ant_oracle_mpc.py --steps 200 --json benchmarks/results/ant_oracle_mpc/cem_500.json
+    python benchmarks/ant_oracle_mpc.py --steps 100 --json benchmarks/results/ant_oracle_mpc/cem_500x5_h35.json
 """
 
 from __future__ import annotations

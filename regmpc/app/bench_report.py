@@ -35,10 +35,11 @@ def read_runs(out: pathlib.Path, grid: Sequence[RunSpec] = ()) -> dict[tuple[str
     for result in sorted(out.glob(f"*/*/seed*/{RESULT}")):
         folder = result.parent
         settings = json.loads((folder / "settings.json").read_text())
+        outcome = json.loads(result.read_text())
         run = {
             "seed": settings["seed"],
-            "train": json.loads(result.read_text())["train_returns"],
-            "finished": json.loads(result.read_text()).get("finished", ""),
+            "train": outcome["train_returns"],
+            "finished": outcome.get("finished", ""),
             "eval": json.loads((folder / "evaluation.json").read_text())["returns"],
             "timing": json.loads((folder / "timing.json").read_text()),
             "timesteps": settings["timesteps"],
@@ -66,9 +67,10 @@ def split_earlier(groups: dict[tuple[str, str], list[dict[str, Any]]]) -> dict[t
             continue
         configs: list[tuple[dict[str, Any], list[dict[str, Any]]]] = []
         for run in sorted(runs, key=lambda run: run["finished"]):
-            same = next((members for config, members in configs if config == configuration(run["record"])), None)
+            config = configuration(run["record"])
+            same = next((members for seen, members in configs if seen == config), None)
             if same is None:
-                configs.append((configuration(run["record"]), [run]))
+                configs.append((config, [run]))
             else:
                 same.append(run)
         for index, (_, members) in enumerate(configs):

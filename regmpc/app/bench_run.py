@@ -81,24 +81,19 @@ def is_complete(out: pathlib.Path, spec: RunSpec) -> bool:
     return (out / spec.run_id / RESULT).is_file()
 
 
+CONFIGURATION = ("task", "algo", "timesteps", "eval_episodes", "settings", "env_kwargs")
+"""The fields of a run's record that two seeds of one experiment share (all but the agent's name and the seed)."""
+
+
 def run_record(spec: RunSpec) -> dict[str, Any]:
     """What the run is, as its ``settings.json`` records it (beside the versions and the machine)."""
-    return {
-        "task": spec.task,
-        "agent": spec.agent,
-        "algo": spec.algo,
-        "seed": spec.seed,
-        "timesteps": spec.timesteps,
-        "eval_episodes": spec.eval_episodes,
-        "settings": spec.settings,
-        "env_kwargs": spec.env_kwargs,
-    }
+    return {"agent": spec.agent, "seed": spec.seed, **{key: getattr(spec, key) for key in CONFIGURATION}}
 
 
 def configuration(recorded: dict[str, Any]) -> dict[str, Any]:
     """What a run's record (its settings.json) says was run, but for the agent's name and the seed:
     two runs of equal configurations are seeds of one experiment."""
-    return {key: recorded.get(key) for key in ("task", "algo", "timesteps", "eval_episodes", "settings", "env_kwargs")}
+    return {key: recorded.get(key) for key in CONFIGURATION}
 
 
 def changed_since_run(out: pathlib.Path, spec: RunSpec) -> list[str]:
