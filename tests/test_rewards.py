@@ -76,3 +76,22 @@ def test_the_upright_cheetah_reward_is_the_reward_until_the_pitch_passes_half_pi
     flipped[:, 1] = torch.pi / 2 + 0.5
     cost = half_cheetah_reward(obs, action, flipped) - half_cheetah_upright_reward(obs, action, flipped)
     torch.testing.assert_close(cost, torch.full_like(cost, 5.0))  # 10 per radian, 0.5 rad past
+
+
+def test_the_shaped_upright_cheetah_reward_charges_only_the_tilt_a_step_adds():
+    from regmpc.common.rewards import half_cheetah_reward, half_cheetah_shaped_upright_reward
+
+    obs, action, next_obs, _, _ = rollout("HalfCheetah-v5", 200)
+    level = (obs[:, 1].abs() < 1.0) & (next_obs[:, 1].abs() < 1.0)
+    plain, shaped = half_cheetah_reward(obs, action, next_obs), half_cheetah_shaped_upright_reward(obs, action, next_obs)
+    assert level.any() and torch.equal(plain[level], shaped[level])
+    rearing, on_its_back = obs.clone(), next_obs.clone()
+    rearing[:, 1], on_its_back[:, 1] = 1.5, 3.0
+    cost = half_cheetah_reward(rearing, action, on_its_back) - half_cheetah_shaped_upright_reward(rearing, action, on_its_back)
+    torch.testing.assert_close(cost, torch.full_like(cost, 30.0))  # 20 per radian, from 0.5 to 2.0 rad past 1
+    # Staying on its back costs nothing more; rolling back towards level earns it back.
+    shaped_on_back = half_cheetah_shaped_upright_reward(on_its_back, action, on_its_back)
+    assert torch.equal(half_cheetah_reward(on_its_back, action, on_its_back), shaped_on_back)
+    shaped_righting = half_cheetah_shaped_upright_reward(on_its_back, action, rearing)
+    righting = shaped_righting - half_cheetah_reward(on_its_back, action, rearing)
+    torch.testing.assert_close(righting, torch.full_like(righting, 30.0))

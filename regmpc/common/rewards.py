@@ -91,9 +91,26 @@ HALF_CHEETAH_UPRIGHT_PITCH = torch.pi / 2  # rad, observation 1 (the root's rota
 HALF_CHEETAH_TILT_COST = 10.0  # reward per step per radian of pitch beyond it
 
 
+def _tilt(obs: torch.Tensor, limit: float) -> torch.Tensor:
+    return (obs[..., 1].abs() - limit).clamp(min=0.0)
+
+
 def half_cheetah_upright_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
-    tilt = (next_obs[..., 1].abs() - HALF_CHEETAH_UPRIGHT_PITCH).clamp(min=0.0)
-    return half_cheetah_reward(obs, action, next_obs) - HALF_CHEETAH_TILT_COST * tilt
+    return half_cheetah_reward(obs, action, next_obs) - HALF_CHEETAH_TILT_COST * _tilt(next_obs, HALF_CHEETAH_UPRIGHT_PITCH)
+
+
+# The per-step cost above keeps charging a cheetah already on its back, so its plans chase an escape
+# instead of running. Seed 0's flipping plans (benchmarks/halfcheetah_flips.py) reared up at the end
+# of the horizon, where nothing after pays for it. The difference of a potential (Ng et al., 1999)
+# charges only the tilt a step adds: over a plan it sums to a cost on the tilt the plan ends with,
+# less the tilt it started with.
+HALF_CHEETAH_LEVEL_PITCH = 1.0  # rad; seed 1's and 2's running gaits stayed within about 1.5
+HALF_CHEETAH_TILT_POTENTIAL = 20.0  # reward per radian of tilt beyond it that a step adds
+
+
+def half_cheetah_shaped_upright_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
+    added_tilt = _tilt(next_obs, HALF_CHEETAH_LEVEL_PITCH) - _tilt(obs, HALF_CHEETAH_LEVEL_PITCH)
+    return half_cheetah_reward(obs, action, next_obs) - HALF_CHEETAH_TILT_POTENTIAL * added_tilt
 
 
 # Ant-v5: obs = qpos[2:] (13) + qvel (14) + clipped contact forces (78); obs[0] is z, obs[13] x velocity.
@@ -171,6 +188,14 @@ for _env_id, _spec in {
         None,
         exact=False,
         note=_VELOCITY_PROXY + f"; less {HALF_CHEETAH_TILT_COST:g} a step per radian of pitch beyond pi/2 (planning only)",
+    ),
+    "HalfCheetah-v5/upright-shaped": RewardSpec(
+        half_cheetah_shaped_upright_reward,
+        None,
+        exact=False,
+        note=_VELOCITY_PROXY
+        + f"; less {HALF_CHEETAH_TILT_POTENTIAL:g} per radian a step adds to the pitch beyond {HALF_CHEETAH_LEVEL_PITCH:g} rad"
+        " (planning only)",
     ),
     "Ant-v5": RewardSpec(ant_reward, ant_termination, exact=False, note=_VELOCITY_PROXY),
     "Hopper-v5": RewardSpec(hopper_reward, hopper_termination, exact=False, note=_VELOCITY_PROXY + "; qvel clipped at 10"),
