@@ -21,6 +21,7 @@ are the grid's ``settings`` alone, so an ablation keeps its base when a shipped 
 
 from __future__ import annotations
 
+import json
 import pathlib
 from dataclasses import dataclass, field
 from typing import Any
@@ -145,3 +146,24 @@ def load_grid(path: str | pathlib.Path) -> list[RunSpec]:
                 episodes = _positive(f"{path}: eval_episodes of {name}", agent.get("eval_episodes", eval_episodes))
                 runs.append(RunSpec(task, name, agent["algo"], seed, timesteps, episodes, settings, env_kwargs))
     return sorted(runs, key=lambda run: [seeds.index(run.seed) if run.seed in seeds else len(seeds), run.seed])
+
+
+CONFIGURATION = ("task", "algo", "timesteps", "eval_episodes", "settings", "env_kwargs")
+"""The fields of a run's record that two seeds of one experiment share (all but the agent's name and the seed)."""
+
+
+def run_record(spec: RunSpec) -> dict[str, Any]:
+    """What the run is, as its ``settings.json`` records it (beside the versions and the machine)."""
+    return {"agent": spec.agent, "seed": spec.seed, **{key: getattr(spec, key) for key in CONFIGURATION}}
+
+
+def configuration(recorded: dict[str, Any]) -> dict[str, Any]:
+    """What a run's record (its settings.json) says was run, but for the agent's name and the seed:
+    two runs of equal configurations are seeds of one experiment."""
+    return {key: recorded.get(key) for key in CONFIGURATION}
+
+
+def changed_fields(recorded: dict[str, Any], spec: RunSpec) -> list[str]:
+    """The fields of ``run_record(spec)`` that differ from ``recorded`` (a run's settings.json)."""
+    now = json.loads(json.dumps(run_record(spec), default=float))  # as the file holds it: lists, not tuples
+    return [key for key, value in now.items() if recorded.get(key) != value]

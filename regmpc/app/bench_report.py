@@ -17,8 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from regmpc.app.bench_grid import RunSpec, load_grid
-from regmpc.app.bench_run import RESULT, changed_fields, configuration
+from regmpc.app.bench_grid import RunSpec, changed_fields, configuration, load_grid
+from regmpc.app.bench_run import RESULT
 from regmpc.common.archive import atomic_destination
 
 BOOTSTRAP_REPS = 2000

@@ -26,7 +26,16 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
-from regmpc.app.bench_grid import RunSpec, load_grid
+from regmpc.app.bench_checkpoint import (
+    EVERY_S,
+    RunCheckpoint,
+    is_resumable,
+    keep_monitor_rows,
+    remove_checkpoints,
+    resumable_progress,
+    resumed_agent,
+)
+from regmpc.app.bench_grid import RunSpec, changed_fields, load_grid, run_record
 from regmpc.common.archive import atomic_destination
 
 RESULT = "result.json"
@@ -57,9 +66,9 @@ class TimedEnv(gym.Wrapper):
 class EpisodePrinter(BaseCallback):
     """A line per finished training episode: the run, the episode, its return and the time so far."""
 
-    def __init__(self, run_id: str) -> None:
+    def __init__(self, run_id: str, episodes_before: int = 0) -> None:
         super().__init__()
-        self.run_id, self.started, self.episodes = run_id, time.perf_counter(), 0
+        self.run_id, self.started, self.episodes = run_id, time.perf_counter(), episodes_before
 
     def _on_step(self) -> bool:
         for info in self.locals.get("infos", []):
@@ -81,21 +90,6 @@ def is_complete(out: pathlib.Path, spec: RunSpec) -> bool:
     return (out / spec.run_id / RESULT).is_file()
 
 
-CONFIGURATION = ("task", "algo", "timesteps", "eval_episodes", "settings", "env_kwargs")
-"""The fields of a run's record that two seeds of one experiment share (all but the agent's name and the seed)."""
-
-
-def run_record(spec: RunSpec) -> dict[str, Any]:
-    """What the run is, as its ``settings.json`` records it (beside the versions and the machine)."""
-    return {"agent": spec.agent, "seed": spec.seed, **{key: getattr(spec, key) for key in CONFIGURATION}}
-
-
-def configuration(recorded: dict[str, Any]) -> dict[str, Any]:
-    """What a run's record (its settings.json) says was run, but for the agent's name and the seed:
-    two runs of equal configurations are seeds of one experiment."""
-    return {key: recorded.get(key) for key in CONFIGURATION}
-
-
 def changed_since_run(out: pathlib.Path, spec: RunSpec) -> list[str]:
     """The fields of ``run_record`` in which the grid's run now differs from what its run folder
     recorded (a shipped zoo config or the grid edited since), none for an unreadable record."""
@@ -104,12 +98,6 @@ def changed_since_run(out: pathlib.Path, spec: RunSpec) -> list[str]:
     except (OSError, ValueError):
         return []
     return changed_fields(recorded, spec)
-
-
-def changed_fields(recorded: dict[str, Any], spec: RunSpec) -> list[str]:
-    """The fields of ``run_record(spec)`` that differ from ``recorded`` (a run's settings.json)."""
-    now = json.loads(json.dumps(run_record(spec), default=float))  # as the file holds it: lists, not tuples
-    return [key for key, value in now.items() if recorded.get(key) != value]
 
 
 def action_noise(noise_type: str, noise_std: float, n_actions: int) -> Any:
@@ -152,40 +140,57 @@ def versions() -> dict[str, str]:
     return {"python": platform.python_version(), "regmpc": __version__, **{name: metadata.version(name) for name in names}}
 
 
-def execute(spec: RunSpec, out: pathlib.Path, threads: int) -> dict[str, Any]:
-    """Train, evaluate and record one run into ``out / spec.run_id``; return its result."""
+def execute(spec: RunSpec, out: pathlib.Path, threads: int, checkpoint_every_s: float = EVERY_S) -> dict[str, Any]:
+    """Train, evaluate and record one run into ``out / spec.run_id``; return its result. A run
+    folder left with a checkpoint of this run (see :mod:`regmpc.app.bench_checkpoint`) is resumed."""
     import torch
 
     from regmpc.common.evaluation import evaluate
 
     torch.set_num_threads(threads)
     folder = out / spec.run_id
-    if folder.exists():
-        shutil.rmtree(folder)  # what an interrupted attempt left
-    folder.mkdir(parents=True)
-    write_json(
-        folder / "settings.json",
-        {
-            **run_record(spec),
-            "versions": versions(),
-            "machine": {"processor": platform.processor() or platform.machine(), "cpus": os.cpu_count(), "threads": threads},
-        },
-    )
+    progress = resumable_progress(folder, spec)
+    if progress is None:
+        if folder.exists():
+            shutil.rmtree(folder)  # what an interrupted attempt left
+        folder.mkdir(parents=True)
+        write_json(folder / "settings.json", {**run_record(spec), "versions": versions(), "machine": machine(threads)})
+        progress = {"run": run_record(spec), "returns": [], "lengths": [], "timing": {}, "resumed": []}
+    else:
+        progress["resumed"].append(
+            {"episodes": len(progress["returns"]), "versions": versions(), "machine": machine(threads), "at": now()}
+        )
+        print(f"  {spec.run_id} resumes after episode {len(progress['returns'])} (its checkpoint)", flush=True)
+        keep_monitor_rows(folder / "monitor.csv", len(progress["returns"]))
     from stable_baselines3.common.monitor import Monitor
 
     timed = TimedEnv(gym.make(spec.task, **spec.env_kwargs))
-    env = Monitor(timed, str(folder / "monitor.csv"))
-    agent = make_agent(spec, env)
+    env = Monitor(timed, str(folder / "monitor.csv"), override_existing=not progress["resumed"])
+    agent = resumed_agent(spec, folder, env, progress) if progress["resumed"] else make_agent(spec, env)
+    earlier = dict(progress["timing"])
     started = time.perf_counter()
-    agent.learn(spec.timesteps, callback=EpisodePrinter(spec.run_id))
-    total = time.perf_counter() - started
-    returns, lengths = env.get_episode_rewards(), env.get_episode_lengths()
+
+    def timing_so_far() -> dict[str, float]:
+        spent = {f"{key}_s": value for key, value in getattr(agent, "seconds_spent", {}).items()}
+        timing = {"total_s": earlier.get("total_s", 0.0) + time.perf_counter() - started}
+        timing["env_s"] = earlier.get("env_s", 0.0) + timed.seconds
+        return {**timing, **spent}
+
+    def bookkeeping() -> dict[str, Any]:
+        returns, lengths = env.get_episode_rewards(), env.get_episode_lengths()
+        episodes = {"returns": progress["returns"] + returns, "lengths": progress["lengths"] + lengths}
+        return {**progress, **episodes, "timing": timing_so_far()}
+
+    callbacks: list[BaseCallback] = [EpisodePrinter(spec.run_id, len(progress["returns"]))]
+    if is_resumable(agent):
+        callbacks.append(RunCheckpoint(folder, bookkeeping, checkpoint_every_s))
+    agent.learn(spec.timesteps - agent.num_timesteps, callback=callbacks, reset_num_timesteps=not progress["resumed"])
+    final = bookkeeping()
+    returns, lengths, timing = final["returns"], final["lengths"], final["timing"]
     rows = ["episode,return,length", *(f"{i + 1},{r:.6g},{n}" for i, (r, n) in enumerate(zip(returns, lengths)))]
     with atomic_destination(folder / "episodes.csv") as temporary:
         temporary.write_text("\n".join(rows) + "\n")
-    spent = {f"{key}_s": value for key, value in getattr(agent, "seconds_spent", {}).items()}
-    timing = {"total_s": total, "env_s": timed.seconds, **spent}
-    timing["other_s"] = total - sum(value for key, value in timing.items() if key != "total_s")
+    timing["other_s"] = timing["total_s"] - sum(value for key, value in timing.items() if key != "total_s")
     write_json(folder / "timing.json", timing)
     if hasattr(agent, "episode_history"):
         write_json(folder / "episode_history.json", agent.episode_history)
@@ -204,10 +209,21 @@ def execute(spec: RunSpec, out: pathlib.Path, threads: int) -> dict[str, Any]:
         "train_returns": returns,
         "eval_mean": float(np.mean(evaluation)),
         "timing": timing,
-        "finished": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "finished": now(),
     }
+    if progress["resumed"]:
+        result["resumed"] = progress["resumed"]
     write_json(folder / RESULT, result)
+    remove_checkpoints(folder)
     return result
+
+
+def now() -> str:
+    return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+
+
+def machine(threads: int) -> dict[str, Any]:
+    return {"processor": platform.processor() or platform.machine(), "cpus": os.cpu_count(), "threads": threads}
 
 
 def execute_with_retry(spec: RunSpec, out: pathlib.Path, threads: int) -> dict[str, Any]:

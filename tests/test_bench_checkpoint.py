@@ -1,0 +1,71 @@
+"""A stopped run resumes from its checkpoint: the episodes before it are kept, the run completes,
+and the checkpoint goes; a checkpoint of other settings, or an SB3 agent, starts from scratch."""
+
+import json
+import pathlib
+
+import pytest
+
+from regmpc.app.bench_checkpoint import RunCheckpoint
+from regmpc.app.bench_grid import load_grid
+from regmpc.app.bench_run import execute
+
+SMOKE = pathlib.Path(__file__).parent.parent / "benchmarks" / "grids" / "smoke.yml"
+
+
+class Stopped(Exception):
+    pass
+
+
+def smoke_run(agent: str):
+    return next(spec for spec in load_grid(SMOKE) if spec.agent == agent)  # Pendulum-v1: 3 episodes of 50 steps
+
+
+@pytest.fixture
+def stop_after_first_checkpoint(monkeypatch):
+    save = RunCheckpoint.save
+
+    def save_then_stop(self):
+        save(self)
+        raise Stopped
+
+    monkeypatch.setattr(RunCheckpoint, "save", save_then_stop)
+    return monkeypatch
+
+
+def test_a_stopped_run_resumes_after_its_last_checkpoint(tmp_path, stop_after_first_checkpoint, capsys):
+    spec = smoke_run("cem_dae")
+    with pytest.raises(Stopped):
+        execute(spec, tmp_path, threads=1, checkpoint_every_s=0.0)
+    folder = tmp_path / spec.run_id
+    progress = json.loads((folder / "checkpoint" / "progress.json").read_text())
+    assert len(progress["returns"]) == 1 and not (folder / "result.json").exists()  # saved once the model had fitted episode 1
+    stop_after_first_checkpoint.undo()
+
+    result = execute(spec, tmp_path, threads=1, checkpoint_every_s=0.0)
+    assert "resumes after episode 1" in capsys.readouterr().out
+    assert result["episodes"] == 3 and result["train_returns"][0] == progress["returns"][0]
+    assert [entry["episodes"] for entry in result["resumed"]] == [1]
+    monitor_rows = (folder / "monitor.csv").read_text().splitlines()[2:]
+    assert [float(row.split(",")[0]) for row in monitor_rows] == pytest.approx(result["train_returns"], abs=1e-5)
+    assert len(json.loads((folder / "episode_history.json").read_text())) == 3
+    assert result["timing"]["total_s"] > progress["timing"]["total_s"]
+    assert result["timing"]["model_fit_s"] > progress["timing"]["model_fit_s"] > 0
+    assert not any(folder.glob("checkpoint*")) and (folder / "result.json").exists()
+
+
+def test_a_checkpoint_of_other_settings_is_not_resumed(tmp_path, stop_after_first_checkpoint, capsys):
+    spec = smoke_run("adam")
+    with pytest.raises(Stopped):
+        execute(spec, tmp_path, threads=1, checkpoint_every_s=0.0)
+    stop_after_first_checkpoint.undo()
+    edited = json.loads(json.dumps(spec.settings))
+    edited["horizon"] = 4
+    result = execute(type(spec)(**{**spec.__dict__, "settings": edited}), tmp_path, threads=1, checkpoint_every_s=0.0)
+    assert "checkpoint has other settings" in capsys.readouterr().out
+    assert "resumed" not in result and result["episodes"] == 3
+
+
+def test_sb3_agents_are_not_checkpointed(tmp_path, stop_after_first_checkpoint):
+    result = execute(smoke_run("sac"), tmp_path, threads=1, checkpoint_every_s=0.0)  # would raise Stopped at a save
+    assert result["episodes"] == 3
