@@ -33,8 +33,9 @@ def stop_after_first_checkpoint(monkeypatch):
     return monkeypatch
 
 
-def test_a_stopped_run_resumes_after_its_last_checkpoint(tmp_path, stop_after_first_checkpoint, capsys):
-    spec = smoke_run("cem_dae")
+@pytest.mark.parametrize("agent", ["cem_dae", "pets"])
+def test_a_stopped_run_resumes_after_its_last_checkpoint(agent, tmp_path, stop_after_first_checkpoint, capsys):
+    spec = smoke_run(agent)
     with pytest.raises(Stopped):
         execute(spec, tmp_path, threads=1, checkpoint_every_s=0.0)
     folder = tmp_path / spec.run_id
