@@ -139,3 +139,10 @@ agents:
     settings: {<<: *paper, horizon: 15, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf, reward_fn: HalfCheetah-v5/upright-shaped}
     tasks: [HalfCheetah-v5]
     seeds: [0, 1, 2]
+  # The same shaped reward without the regulariser: is the DAE still what Adam learns with?
+  adam_ens5_h15_shaped:
+    algo: regmpc_adam
+    shipped_config: false
+    settings: {<<: *paper, regularizer: none, horizon: 15, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf, reward_fn: HalfCheetah-v5/upright-shaped}
+    tasks: [HalfCheetah-v5]
+    seeds: [0, 1, 2]
