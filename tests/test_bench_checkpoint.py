@@ -63,10 +63,21 @@ def test_a_checkpoint_of_other_settings_is_not_resumed(tmp_path, stop_after_firs
     edited = json.loads(json.dumps(spec.settings))
     edited["horizon"] = 4
     result = execute(type(spec)(**{**spec.__dict__, "settings": edited}), tmp_path, threads=1, checkpoint_every_s=0.0)
-    assert "checkpoint has other settings" in capsys.readouterr().out
+    assert "checkpoint has other settings than the grid gives" in capsys.readouterr().out
     assert "resumed" not in result and result["episodes"] == 3
 
 
 def test_sb3_agents_are_not_checkpointed(tmp_path, stop_after_first_checkpoint):
     result = execute(smoke_run("sac"), tmp_path, threads=1, checkpoint_every_s=0.0)  # would raise Stopped at a save
     assert result["episodes"] == 3
+
+
+def test_a_checkpoint_that_does_not_load_is_not_resumed(tmp_path, stop_after_first_checkpoint, capsys):
+    spec = smoke_run("adam")
+    with pytest.raises(Stopped):
+        execute(spec, tmp_path, threads=1, checkpoint_every_s=0.0)
+    stop_after_first_checkpoint.undo()
+    (tmp_path / spec.run_id / "checkpoint" / "agent.zip").write_bytes(b"not a zip")
+    result = execute(spec, tmp_path, threads=1, checkpoint_every_s=0.0)
+    assert "its checkpoint does not load" in capsys.readouterr().out
+    assert "resumed" not in result and result["episodes"] == 3

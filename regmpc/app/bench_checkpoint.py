@@ -27,7 +27,6 @@ import shutil
 import time
 from typing import Any
 
-import gymnasium as gym
 from stable_baselines3.common.callbacks import BaseCallback
 
 from regmpc.app.bench_grid import RunSpec, changed_fields
@@ -99,9 +98,9 @@ def read_progress(checkpoint: pathlib.Path) -> dict[str, Any]:
     return json.loads((checkpoint / "progress.json").read_text())
 
 
-def load_checkpointed_agent(cls: Any, checkpoint: pathlib.Path, env: Any) -> Any:
-    """The checkpoint's agent with its replay buffer, set to learn on ``env`` (no pickle is read)."""
-    agent = cls.load(checkpoint / "agent.zip", env=env)
+def load_checkpointed_agent(cls: Any, checkpoint: pathlib.Path) -> Any:
+    """The checkpoint's agent with its replay buffer, without an environment (no pickle is read)."""
+    agent = cls.load(checkpoint / "agent.zip")
     agent.load_replay_buffer(checkpoint / "replay_buffer.npz")
     return agent
 
@@ -121,30 +120,23 @@ def remove_checkpoints(run_folder: pathlib.Path) -> None:
         shutil.rmtree(run_folder / f"{CHECKPOINT}{suffix}", ignore_errors=True)
 
 
-def resumable_progress(folder: pathlib.Path, spec: RunSpec) -> dict[str, Any] | None:
-    """The bookkeeping of the run folder's checkpoint, if it has one of this run's configuration."""
+def resume(folder: pathlib.Path, spec: RunSpec) -> tuple[Any, dict[str, Any]] | None:
+    """The agent (without an environment) and bookkeeping of the run folder's checkpoint, if it has
+    one of this run's configuration that loads; else None, and the run starts again."""
+    from regmpc.app.zoo import zoo_algorithms
+
     checkpoint = checkpoint_folder(folder)
     if checkpoint is None:
         return None
     try:
         progress = read_progress(checkpoint)
-    except (OSError, ValueError) as error:
-        print(f"  {spec.run_id}: its checkpoint is unreadable ({error}); the run starts again", flush=True)
+        if changed_fields(progress.get("run", {}), spec):
+            print(f"  {spec.run_id}: its checkpoint has other settings than the grid gives; the run starts again", flush=True)
+            return None
+        agent = load_checkpointed_agent(zoo_algorithms()[spec.algo][0], checkpoint)
+    except (OSError, ValueError, KeyError) as error:
+        print(f"  {spec.run_id}: its checkpoint does not load ({error!r}); the run starts again", flush=True)
         return None
-    if changed_fields(progress.get("run", {}), spec):
-        print(f"  {spec.run_id}: its checkpoint has other settings than the grid now gives; the run starts again", flush=True)
-        return None
-    return progress
-
-
-def resumed_agent(spec: RunSpec, folder: pathlib.Path, env: gym.Env, progress: dict[str, Any]) -> Any:
-    """The agent of the run folder's checkpoint, seeded for its resume, with the seconds it had spent."""
-    from regmpc.app.zoo import zoo_algorithms
-
-    checkpoint = checkpoint_folder(folder)
-    assert checkpoint is not None
-    agent = load_checkpointed_agent(zoo_algorithms()[spec.algo][0], checkpoint, env)
-    agent.set_random_seed(resume_seed(spec.seed, len(progress["returns"])))
     for part in agent.seconds_spent:
         agent.seconds_spent[part] = progress["timing"].get(f"{part}_s", 0.0)
-    return agent
+    return agent, progress

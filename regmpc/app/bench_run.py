@@ -32,8 +32,8 @@ from regmpc.app.bench_checkpoint import (
     is_resumable,
     keep_monitor_rows,
     remove_checkpoints,
-    resumable_progress,
-    resumed_agent,
+    resume,
+    resume_seed,
 )
 from regmpc.app.bench_grid import RunSpec, changed_fields, load_grid, run_record
 from regmpc.common.archive import atomic_destination
@@ -149,24 +149,29 @@ def execute(spec: RunSpec, out: pathlib.Path, threads: int, checkpoint_every_s: 
 
     torch.set_num_threads(threads)
     folder = out / spec.run_id
-    progress = resumable_progress(folder, spec)
-    if progress is None:
+    resumed = resume(folder, spec)
+    if resumed is None:
         if folder.exists():
             shutil.rmtree(folder)  # what an interrupted attempt left
         folder.mkdir(parents=True)
         write_json(folder / "settings.json", {**run_record(spec), "versions": versions(), "machine": machine(threads)})
-        progress = {"run": run_record(spec), "returns": [], "lengths": [], "timing": {}, "resumed": []}
+        progress: dict[str, Any] = {"run": run_record(spec), "returns": [], "lengths": [], "timing": {}, "resumed": []}
     else:
-        progress["resumed"].append(
-            {"episodes": len(progress["returns"]), "versions": versions(), "machine": machine(threads), "at": now()}
-        )
-        print(f"  {spec.run_id} resumes after episode {len(progress['returns'])} (its checkpoint)", flush=True)
-        keep_monitor_rows(folder / "monitor.csv", len(progress["returns"]))
+        agent, progress = resumed
+        episodes_done = len(progress["returns"])
+        resumed_at = {"episodes": episodes_done, "versions": versions(), "machine": machine(threads), "at": now()}
+        progress["resumed"].append(resumed_at)
+        print(f"  {spec.run_id} resumes after episode {episodes_done} (its checkpoint)", flush=True)
+        keep_monitor_rows(folder / "monitor.csv", episodes_done)
     from stable_baselines3.common.monitor import Monitor
 
     timed = TimedEnv(gym.make(spec.task, **spec.env_kwargs))
-    env = Monitor(timed, str(folder / "monitor.csv"), override_existing=not progress["resumed"])
-    agent = resumed_agent(spec, folder, env, progress) if progress["resumed"] else make_agent(spec, env)
+    env = Monitor(timed, str(folder / "monitor.csv"), override_existing=resumed is None)
+    if resumed is None:
+        agent = make_agent(spec, env)
+    else:
+        agent.set_env(env)
+        agent.set_random_seed(resume_seed(spec.seed, episodes_done))
     earlier = dict(progress["timing"])
     started = time.perf_counter()
 
