@@ -6,6 +6,7 @@ import pytest
 import yaml
 
 from regmpc.app.zoo import ZOO_ONLY_KEYS, zoo_algorithms
+from regmpc.common.rewards import get_reward_spec
 
 CONFIGS = pathlib.Path(__file__).parent.parent / "zoo_configs"
 ENTRIES = [
@@ -28,6 +29,8 @@ def test_config_entry_builds_its_agent(algo, env_id):
     for key, value in keywords.items():
         if isinstance(value, dict):  # a class may add its defaults (PETS's ensemble) to a part's settings
             assert getattr(agent, key).items() >= value.items(), key
+        elif key == "reward_fn":  # a registered reward, by name
+            assert agent.reward_fn is get_reward_spec(value).reward_fn, value
         else:
             assert getattr(agent, key) == value, key
     assert agent.policy.planner.name == planner

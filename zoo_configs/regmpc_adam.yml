@@ -41,11 +41,14 @@ regmpc/Pusher7DoF-v0:
   reg_weight: 0.01
 
 # HalfCheetah-v5 plans on PETS's ensemble (5 networks, one particle each, TS-infinity) where the paper
-# has one network, 15 steps ahead where the paper plans 30: the ensemble with the DAE learned faster
-# than one network at 3 seeds (episodes 1-10 1047 against 738 at horizon 30), and at horizon 15 faster
-# again at two thirds of the wall clock (episodes 8-10 188, 4980, 2800 against 713, 2699, 1476); the same
-# planner without the DAE still exploits the model (episodes 8-10 -166, 210, 95; benchmarks/grids/
-# halfcheetah_ablation.yml, BENCHMARKS.md). Planning costs about 4x the one network's at the same horizon.
+# has one network, 15 steps ahead where the paper plans 30, on a shaped reward: the ensemble with the
+# DAE learned faster than one network at 3 seeds (episodes 1-10 1047 against 738 at horizon 30), at
+# horizon 15 faster again at two thirds of the wall clock (episodes 8-10 188, 4980, 2800 against 713,
+# 2699, 1476), and its seed 0's planned flips onto the back (plans rearing up at the horizon's end) are
+# gone with the planning reward less 20 per radian of tilt beyond 1 rad that a step adds (episodes 8-10
+# 3519, 5098, 3637; the environment's reward is what the run reports). The same planner without the DAE
+# still exploits the model (benchmarks/grids/halfcheetah_ablation.yml, BENCHMARKS.md). Planning costs
+# about 4x the one network's at the same horizon.
 HalfCheetah-v5:
   n_timesteps: !!float 3e5
   policy: MlpPolicy
@@ -58,6 +61,7 @@ HalfCheetah-v5:
   dynamics_kwargs: {ensemble_size: 5}
   n_particles: 5
   propagation: ts_inf
+  reward_fn: HalfCheetah-v5/upright-shaped
 
 regmpc/HalfCheetahDisplacement-v5:  # the paper's HalfCheetah settings (one network); the observation adds the step's displacement, so the reward is exact
   n_timesteps: !!float 3e5
