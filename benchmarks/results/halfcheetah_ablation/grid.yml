@@ -111,3 +111,38 @@ agents:
     settings: {<<: *paper, horizon: 15, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf, reward_fn: HalfCheetah-v5/upright}
     tasks: [HalfCheetah-v5]
     seeds: [0, 1, 2]
+  # Fifth round (2026-12-17): the same planner at horizon 15 without the regulariser, so the DAE's
+  # worth is known at the horizon that might ship (issue 16 asks for the DAE ahead of it).
+  adam_ens5_h15:
+    algo: regmpc_adam
+    shipped_config: false
+    settings: {<<: *paper, regularizer: none, horizon: 15, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf}
+    tasks: [HalfCheetah-v5]
+    seeds: [0, 1, 2]
+  # Flips: seed 0 at horizon 15 flipped in 7 of 9 episodes, never at horizon 30 that often; does a
+  # 20-step look ahead see the fall coming while its forecast still holds?
+  adam_dae_ens5_h20:
+    algo: regmpc_adam
+    shipped_config: false
+    settings: {<<: *paper, horizon: 20, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf}
+    tasks: [HalfCheetah-v5]
+    seeds: [0, 1, 2]
+  # Sixth round (2026-12-17): seed 0's flips were planned. Its plans in episode 3 ended the horizon
+  # reared up (imagined pitch 2-2.8 rad at the last step, imagined 15-30 over 15 steps against about
+  # 1 a step real) and the cheetah went over at step 22. The upright cost above charges every step
+  # on its back, so once over, plans chase an escape (imagined -73 to -130) rather than run. Shape
+  # the reward with a potential instead: 20 per radian of tilt beyond 1 rad that a step adds, which
+  # over a plan is a cost on the tilt it ends with and nothing for staying where it is.
+  adam_dae_ens5_h15_shaped:
+    algo: regmpc_adam
+    shipped_config: false
+    settings: {<<: *paper, horizon: 15, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf, reward_fn: HalfCheetah-v5/upright-shaped}
+    tasks: [HalfCheetah-v5]
+    seeds: [0, 1, 2]
+  # The same shaped reward without the regulariser: is the DAE still what Adam learns with?
+  adam_ens5_h15_shaped:
+    algo: regmpc_adam
+    shipped_config: false
+    settings: {<<: *paper, regularizer: none, horizon: 15, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf, reward_fn: HalfCheetah-v5/upright-shaped}
+    tasks: [HalfCheetah-v5]
+    seeds: [0, 1, 2]
