@@ -35,4 +35,4 @@ agents:
       model_epochs: 300
       regularizer_epochs: 1000
       planner_kwargs: {iterations: 10, learning_rate: 0.075, restart_scale: 0.2}
-    seeds: [0]
+    seeds: [0, 1, 2]  # seeds 1-2 from 2026-12-17 on, resumable across sessions (bench run keeps checkpoints)
