@@ -81,3 +81,15 @@ def test_a_checkpoint_that_does_not_load_is_not_resumed(tmp_path, stop_after_fir
     result = execute(spec, tmp_path, threads=1, checkpoint_every_s=0.0)
     assert "its checkpoint does not load" in capsys.readouterr().out
     assert "resumed" not in result and result["episodes"] == 3
+
+
+def test_a_save_stopped_between_its_two_moves_resumes_from_the_previous_checkpoint(tmp_path, stop_after_first_checkpoint):
+    spec = smoke_run("adam")
+    with pytest.raises(Stopped):
+        execute(spec, tmp_path, threads=1, checkpoint_every_s=0.0)
+    stop_after_first_checkpoint.undo()
+    folder = tmp_path / spec.run_id
+    (folder / "checkpoint").rename(folder / "checkpoint.previous")  # the old one moved aside, the new one not yet in place
+    result = execute(spec, tmp_path, threads=1, checkpoint_every_s=0.0)
+    assert [entry["episodes"] for entry in result["resumed"]] == [1] and result["episodes"] == 3
+    assert not any(folder.glob("checkpoint*"))

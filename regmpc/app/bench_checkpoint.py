@@ -122,7 +122,8 @@ def remove_checkpoints(run_folder: pathlib.Path) -> None:
 
 def resume(folder: pathlib.Path, spec: RunSpec) -> tuple[Any, dict[str, Any]] | None:
     """The agent (without an environment) and bookkeeping of the run folder's checkpoint, if it has
-    one of this run's configuration that loads; else None, and the run starts again."""
+    one of this run's configuration that loads (its monitor.csv then cut back to the checkpoint's
+    episodes); else None, and the run starts again."""
     from regmpc.app.zoo import zoo_algorithms
 
     checkpoint = checkpoint_folder(folder)
@@ -134,6 +135,7 @@ def resume(folder: pathlib.Path, spec: RunSpec) -> tuple[Any, dict[str, Any]] | 
             print(f"  {spec.run_id}: its checkpoint has other settings than the grid gives; the run starts again", flush=True)
             return None
         agent = load_checkpointed_agent(zoo_algorithms()[spec.algo][0], checkpoint)
+        keep_monitor_rows(folder / "monitor.csv", len(progress["returns"]))
     except (OSError, ValueError, KeyError) as error:
         print(f"  {spec.run_id}: its checkpoint does not load ({error!r}); the run starts again", flush=True)
         return None

@@ -30,7 +30,6 @@ from regmpc.app.bench_checkpoint import (
     EVERY_S,
     RunCheckpoint,
     is_resumable,
-    keep_monitor_rows,
     remove_checkpoints,
     resume,
     resume_seed,
@@ -162,7 +161,6 @@ def execute(spec: RunSpec, out: pathlib.Path, threads: int, checkpoint_every_s: 
         resumed_at = {"episodes": episodes_done, "versions": versions(), "machine": machine(threads), "at": now()}
         progress["resumed"].append(resumed_at)
         print(f"  {spec.run_id} resumes after episode {episodes_done} (its checkpoint)", flush=True)
-        keep_monitor_rows(folder / "monitor.csv", episodes_done)
     from stable_baselines3.common.monitor import Monitor
 
     timed = TimedEnv(gym.make(spec.task, **spec.env_kwargs))
