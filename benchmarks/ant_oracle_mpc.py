@@ -89,7 +89,6 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     """Play ``args.steps`` steps with MPC on the simulator objective; the result (and, every 10 steps,
     the result so far) is written to ``args.json``."""
     env = gym.make("regmpc/AntGear30-v5", include_cfrc_ext_in_observation=False)
-    env.reset(seed=args.seed)
     objective = SimulatorObjective(env, threads=args.threads)
     planner = CEMPlanner(population_size=args.population, n_elites=args.elites, iterations=args.iterations)
     generator = torch.Generator().manual_seed(args.seed)
@@ -97,10 +96,12 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     plan = torch.zeros(1, args.horizon, 8)
     rows: list[dict[str, Any]] = []
     start = time.perf_counter()
+    obs, _ = env.reset(seed=args.seed)
     for step in range(args.steps):
         plan, info = planner.plan(objective, plan, low, high, generator=generator)
         imagined = float(info["iteration_best"][-1, 0])
-        _, reward, terminated, _, step_info = env.step(plan[0, 0].numpy())
+        planned_from = obs
+        obs, reward, terminated, _, step_info = env.step(plan[0, 0].numpy())
         torso_z = float(env.unwrapped.data.qpos[2])  # type: ignore[attr-defined]
         rows.append(
             {
@@ -111,6 +112,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
                 "imagined_return": imagined,
             }
         )
+        if args.record_plans:  # what benchmarks/ant_planner_probe.py --plans asks a learned model about
+            rows[-1] |= {"obs": planned_from.tolist(), "plan": plan[0].tolist()}
         if (step + 1) % 10 == 0 or terminated:
             result = summary(args, rows, time.perf_counter() - start)
             recent = rows[-10:]
@@ -138,6 +141,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--threads", type=int, default=1, help="MuJoCo rollout threads")
     parser.add_argument("--json", type=pathlib.Path, help="also write the result here")
+    parser.add_argument("--record-plans", action="store_true", help="also write each step's observation and plan")
     args = parser.parse_args()
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)

@@ -11,7 +11,9 @@ contact forces: qpos[2:] and qvel, which with any x, y give MuJoCo's exact state
 - the same with common random numbers (``--crn``: every objective call of one plan reuses one seed,
   so the sampled model transitions are the same at every iteration and Adam ascends one function);
 - other learning rates and iteration counts, and CEM (PETS's 500/50 x 5);
-- the zero plan (no optimisation), and Adam and CEM without the DAE's penalty.
+- the zero plan (no optimisation), and Adam and CEM without the DAE's penalty;
+- with ``--plans``, from states of a walking run of benchmarks/ant_oracle_mpc.py, the plan CEM found
+  there on the true simulator: what the learned model and the DAE make of a walking plan.
 
 For each: the regularised objective the plan reaches (evaluated again on 8 fixed noise seeds), its imagined
 reward over the horizon, and the reward the true simulator pays for the same actions from the same
@@ -31,6 +33,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import functools
+import json
 import pathlib
 import time
 from typing import Any
@@ -95,6 +98,19 @@ def real_return(env: gym.Env, obs: np.ndarray, actions: np.ndarray) -> tuple[flo
     return total, float(np.mean(velocities))
 
 
+def start_states(args: argparse.Namespace) -> tuple[np.ndarray, torch.Tensor | None]:
+    """(S, 27) states to plan from, and (S, H, 8) plans recorded there by ant_oracle_mpc.py, or None:
+    ``--states`` states spread over the checkpoint's last episode, or every ``--every``-th step of
+    ``--plans``'s run."""
+    if args.plans is None:
+        observations = np.load(args.checkpoint / "replay_buffer.npz")["observations"][-1000:, 0]
+        return observations[np.linspace(50, 950, args.states).astype(int)], None
+    rows = json.loads(args.plans.read_text())["rows"][args.every - 1 :: args.every]
+    if not rows or "plan" not in rows[0]:
+        raise SystemExit(f"{args.plans} holds no recorded plans (run ant_oracle_mpc.py with --record-plans)")
+    return np.array([row["obs"] for row in rows]), torch.tensor([row["plan"] for row in rows], dtype=torch.float32)
+
+
 def probe(args: argparse.Namespace) -> dict[str, Any]:
     agent = RegularizedMPC.load(args.checkpoint / "agent.zip", device="cpu")
     policy = agent.policy
@@ -104,10 +120,7 @@ def probe(args: argparse.Namespace) -> dict[str, Any]:
     policy.seed_planning(args.seed)
     generator = policy.generator
     assert generator is not None
-    buffer = np.load(args.checkpoint / "replay_buffer.npz")
-    observations = buffer["observations"][:, 0]
-    last_episode = observations[-1000:]
-    states = last_episode[np.linspace(50, 950, args.states).astype(int)]
+    states, recorded_plans = start_states(args)
     horizon, act_dim = policy.settings.horizon, policy.act_dim
     low, high = -torch.ones(act_dim), torch.ones(act_dim)
     env = gym.make("regmpc/AntGear30-v5", include_cfrc_ext_in_observation=False)
@@ -118,6 +131,8 @@ def probe(args: argparse.Namespace) -> dict[str, Any]:
         obs = torch.as_tensor(state, dtype=torch.float32)[None]
         objective, unregularised = policy.objective(obs), policy.objective(obs, regularizer=None)
         candidates: dict[str, tuple[torch.Tensor, float, float]] = {"zero plan": (zero, 0.0, 0.0)}
+        if recorded_plans is not None:
+            candidates["CEM on the true simulator (recorded)"] = (recorded_plans[index][None], 0.0, 0.0)
         for name, (planner, crn, regularised) in planners().items():
             started = time.perf_counter()
             planned = objective if regularised else unregularised
@@ -149,7 +164,8 @@ def probe(args: argparse.Namespace) -> dict[str, Any]:
                 }
                 rows.append(row)
         print(f"state {index + 1}/{len(states)} done", flush=True)
-    return {"settings": {**vars(args), "checkpoint": str(args.checkpoint), "json": str(args.json)}, "rows": rows}
+    paths = {key: str(value) for key, value in vars(args).items() if isinstance(value, pathlib.Path)}
+    return {"settings": {**vars(args), **paths}, "rows": rows}
 
 
 def table(result: dict[str, Any]) -> str:
@@ -180,6 +196,8 @@ def main() -> None:
     parser.add_argument(
         "--control-weight", type=float, help="plan on Ant-v5's reward with this control-cost weight (default: the agent's own)"
     )
+    parser.add_argument("--plans", type=pathlib.Path, help="plan from the states of ant_oracle_mpc.py --record-plans's JSON")
+    parser.add_argument("--every", type=int, default=4, help="with --plans: every this many steps")
     parser.add_argument("--json", type=pathlib.Path, help="also write every row here")
     args = parser.parse_args()
     torch.set_num_threads(1)
