@@ -7,8 +7,8 @@ start. This loads an agent saved by ``regmpc bench run``'s checkpoint (model and
 episodes so far) and, from states of its last episode (27-dimensional observations without the
 contact forces: qpos[2:] and qvel, which with any x, y give MuJoCo's exact state), compares:
 
-- the agent's own planner;
-- the same with common random numbers (``--crn``: every objective call of one plan reuses one seed,
+- the agent's own planner (from a zero start here, not the agent's warm start);
+- the same with common random numbers ("crn": every objective call of one plan reuses one seed,
   so the sampled model transitions are the same at every iteration and Adam ascends one function);
 - other learning rates and iteration counts, and CEM (PETS's 500/50 x 5);
 - the zero plan (no optimisation), and Adam and CEM without the DAE's penalty;
@@ -23,9 +23,12 @@ state over the same horizon (stopping at the first unhealthy step, as Ant-v5 doe
         benchmarks/results/ant_planner_probe/seed1_episode3.json
     python benchmarks/ant_planner_probe.py CHECKPOINT --states 10 --control-weight 0.05 --json \
         benchmarks/results/ant_planner_probe/seed1_episode3_control0.05.json
+    python benchmarks/ant_planner_probe.py CHECKPOINT --plans benchmarks/results/ant_oracle_mpc/cem_500x5_h35_plans40.json \
+        --every 4 --json benchmarks/results/ant_planner_probe/seed1_episode5_walking_states.json
 
 CHECKPOINT: a run's ``checkpoint/`` folder, here seed 1 of antgear30_no_contacts.yml's
-``adam_dae_ens5_epochs300_restarts0.2`` after episode 3 (checkpoints are removed when a run completes).
+``adam_dae_ens5_epochs300_restarts0.2`` after episode 3 (the first two) and 5 (the third); checkpoints
+are removed when a run completes, so rerunning these needs a run stopped at that point.
 """
 
 from __future__ import annotations

@@ -36,3 +36,20 @@ agents:
       regularizer_epochs: 1000
       planner_kwargs: {iterations: 10, learning_rate: 0.075, restart_scale: 0.2}
     seeds: [0, 1, 2]  # seeds 1-2 from 2026-12-17 on, resumable across sessions (bench run keeps checkpoints)
+  # Planned from the states of episode 3 on the fitted model, no planner finds a walking plan (Adam at
+  # other rates and iterations, CEM 500/50 x 5, with and without the DAE, a lighter control cost:
+  # benchmarks/ant_planner_probe.py): the model knows standing, not walking. The paper's appendix
+  # reports that random noise on the planned actions helps exploration; the same with N(0, 0.3^2)
+  # on every executed action while learning (the evaluation episode plans without it).
+  adam_dae_ens5_epochs300_restarts0.2_noise0.3:
+    algo: regmpc_adam
+    settings:
+      dynamics_kwargs: {ensemble_size: 5}
+      n_particles: 5
+      propagation: ts_inf
+      model_epochs: 300
+      regularizer_epochs: 1000
+      planner_kwargs: {iterations: 10, learning_rate: 0.075, restart_scale: 0.2}
+      noise_type: normal
+      noise_std: 0.3
+    seeds: [0]
