@@ -32,10 +32,9 @@ from mujoco import rollout
 
 import regmpc  # noqa: F401  (registers the environments)
 from regmpc.app.bench_run import write_json
+from regmpc.common.rewards import ANT_CONTROL_COST, ANT_HEALTHY_Z
 from regmpc.planning import CEMPlanner
 
-HEALTHY_Z = (0.2, 1.0)
-CONTROL_COST = 0.5
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 X, Z = 1, 3  # positions of qpos[0] and qpos[2] in that state vector (time comes first)
 
@@ -63,8 +62,8 @@ class SimulatorObjective:
         states, _ = rollout.rollout(self.model, self.thread_data, self.state[None], controls)
         after = states[:, self.frame_skip - 1 :: self.frame_skip]  # (N, H, nstate): the state after each env step
         x = np.concatenate([np.full((len(after), 1), self.state[X]), after[:, :, X]], axis=1)
-        healthy = (after[:, :, Z] >= HEALTHY_Z[0]) & (after[:, :, Z] <= HEALTHY_Z[1])
-        reward = (x[:, 1:] - x[:, :-1]) / self.dt + healthy - CONTROL_COST * (sequences**2).sum(-1)
+        healthy = (after[:, :, Z] >= ANT_HEALTHY_Z[0]) & (after[:, :, Z] <= ANT_HEALTHY_Z[1])
+        reward = (x[:, 1:] - x[:, :-1]) / self.dt + healthy - ANT_CONTROL_COST * (sequences**2).sum(-1)
         alive_before = np.concatenate([np.ones((len(after), 1)), np.cumprod(healthy, axis=1)[:, :-1]], axis=1)
         returns = (reward * alive_before).sum(1)
         return torch.as_tensor(returns, dtype=torch.float32)[None], {}

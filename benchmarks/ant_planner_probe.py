@@ -48,7 +48,7 @@ import torch
 import regmpc  # noqa: F401  (registers the environments)
 from regmpc import RegularizedMPC
 from regmpc.app.bench_run import write_json
-from regmpc.common.rewards import ant_healthy
+from regmpc.common.rewards import ANT_CONTROL_COST, ant_reward
 from regmpc.planning import AdamPlanner, CEMPlanner, Planner
 
 EVALUATION_SEEDS = range(1000, 1008)
@@ -79,10 +79,9 @@ def planners() -> dict[str, tuple[Planner, bool, bool]]:
     }
 
 
-def ant_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor, control_weight: float) -> torch.Tensor:
-    """Ant-v5's reward on the 27-dimensional observation with another control-cost weight (Ant-v5: 0.5)."""
-    velocity = 0.5 * (obs[..., 13] + next_obs[..., 13])
-    return velocity + ant_healthy(next_obs).to(obs.dtype) - control_weight * (action**2).sum(-1)
+def with_control_weight(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor, weight: float) -> torch.Tensor:
+    """The agent's Ant-v5 reward with ``weight`` in place of Ant-v5's control-cost weight."""
+    return ant_reward(obs, action, next_obs) + (ANT_CONTROL_COST - weight) * (action**2).sum(-1)
 
 
 def real_return(env: gym.Env, obs: np.ndarray, actions: np.ndarray) -> tuple[float, float]:
@@ -118,7 +117,7 @@ def probe(args: argparse.Namespace) -> dict[str, Any]:
     agent = RegularizedMPC.load(args.checkpoint / "agent.zip", device="cpu")
     policy = agent.policy
     if args.control_weight is not None:
-        reward_fn = functools.partial(ant_reward, control_weight=args.control_weight)
+        reward_fn = functools.partial(with_control_weight, weight=args.control_weight)
         policy.settings = dataclasses.replace(policy.settings, reward_fn=reward_fn)
     policy.seed_planning(args.seed)
     generator = policy.generator
@@ -143,29 +142,32 @@ def probe(args: argparse.Namespace) -> dict[str, Any]:
             plan, info = planner.plan(planned, zero, low, high, generator=generator)
             best = info["iteration_best"]
             candidates[name] = (plan, float(best[-1, 0] - best[0, 0]), time.perf_counter() - started)
+        plans = torch.stack([plan[0] for plan, _, _ in candidates.values()])[None]  # (1, C, H, A)
+        scores, rewards, penalties = [], [], []
         with torch.no_grad():
-            for name, (plan, gain, seconds) in candidates.items():
-                scores, rewards, penalties = [], [], []
-                for seed in EVALUATION_SEEDS:
-                    generator.manual_seed(seed)
-                    score, info = objective(plan.unsqueeze(1))
-                    scores.append(float(score[0, 0]))
-                    rewards.append(float(info["rewards"].sum()))
-                    penalties.append(float("nan") if info["penalty"] is None else float(info["penalty"][0, 0]))
-                real, velocity = real_return(env, state, plan[0].numpy())
-                row = {
+            for seed in EVALUATION_SEEDS:  # all candidates in one call per noise draw
+                generator.manual_seed(seed)
+                score, info = objective(plans)
+                scores.append(score[0])
+                rewards.append(info["rewards"][0].sum(-1))
+                penalties.append(info["penalty"][0])
+        score, reward, penalty = (torch.stack(values).mean(0) for values in (scores, rewards, penalties))
+        for column, (name, (plan, gain, seconds)) in enumerate(candidates.items()):
+            real, velocity = real_return(env, state, plan[0].numpy())
+            rows.append(
+                {
                     "state": index,
                     "planner": name,
-                    "objective": float(np.mean(scores)),
-                    "imagined_reward": float(np.mean(rewards)),
-                    "penalty": float(np.mean(penalties)),
+                    "objective": float(score[column]),
+                    "imagined_reward": float(reward[column]),
+                    "penalty": float(penalty[column]),
                     "real_reward": real,
                     "real_x_velocity": velocity,
                     "gain": gain,
                     "seconds": seconds,
                     "mean_abs_action": float(plan.abs().mean()),
                 }
-                rows.append(row)
+            )
         print(f"state {index + 1}/{len(states)} done", flush=True)
     paths = {key: str(value) for key, value in vars(args).items() if isinstance(value, pathlib.Path)}
     return {"settings": {**vars(args), **paths}, "rows": rows}

@@ -114,14 +114,19 @@ def half_cheetah_shaped_upright_reward(obs: torch.Tensor, action: torch.Tensor, 
 
 
 # Ant-v5: obs = qpos[2:] (13) + qvel (14) + clipped contact forces (78); obs[0] is z, obs[13] x velocity.
+ANT_HEALTHY_Z = (0.2, 1.0)  # m, the torso heights Ant-v5 counts as healthy
+ANT_CONTROL_COST = 0.5  # Ant-v5's ctrl_cost_weight
+
+
 def ant_healthy(next_obs: torch.Tensor) -> torch.Tensor:
-    return torch.isfinite(next_obs).all(-1) & (next_obs[..., 0] >= 0.2) & (next_obs[..., 0] <= 1.0)
+    low, high = ANT_HEALTHY_Z
+    return torch.isfinite(next_obs).all(-1) & (next_obs[..., 0] >= low) & (next_obs[..., 0] <= high)
 
 
 def ant_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
     contact_cost = 5e-4 * (next_obs[..., 27:] ** 2).sum(-1)
     healthy = ant_healthy(next_obs).to(next_obs.dtype)
-    return _mean_velocity(obs, next_obs, 13) + healthy - _control_cost(action, 0.5) - contact_cost
+    return _mean_velocity(obs, next_obs, 13) + healthy - _control_cost(action, ANT_CONTROL_COST) - contact_cost
 
 
 def ant_termination(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
