@@ -150,7 +150,8 @@ def probe(args: argparse.Namespace) -> dict[str, Any]:
                 score, info = objective(plans)
                 scores.append(score[0])
                 rewards.append(info["rewards"][0].sum(-1))
-                penalties.append(info["penalty"][0])
+                penalty = info["penalty"]  # None for an agent without a regulariser
+                penalties.append(torch.full_like(score[0], float("nan")) if penalty is None else penalty[0])
         score, reward, penalty = (torch.stack(values).mean(0) for values in (scores, rewards, penalties))
         for column, (name, (plan, gain, seconds)) in enumerate(candidates.items()):
             real, velocity = real_return(env, state, plan[0].numpy())
