@@ -6,6 +6,7 @@ import pathlib
 import shutil
 
 import pytest
+import torch
 
 from regmpc.app.bench_grid import load_grid
 from regmpc.app.cli import main
@@ -35,6 +36,9 @@ def test_the_smoke_grid_gives_every_agent_kind_a_complete_result_folder(campaign
     assert episodes[0] == "episode,return,length" and len(episodes) == 4  # 150 steps of 50-step episodes
     settings = json.loads((folder / "settings.json").read_text())
     assert settings["settings"]["planner"] == "cem" and "torch" in settings["versions"]
+    machine = settings["machine"]  # what tells timings from two machines apart
+    assert machine["cpu_capability"] == torch.backends.cpu.get_cpu_capability() and machine["cpu_model"]
+    assert machine["auto_planning_dtype"] in ("float32", "bfloat16") and machine["threads"] >= 1
     assert len(json.loads((folder / "evaluation.json").read_text())["returns"]) == 1
 
 

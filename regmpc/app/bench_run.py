@@ -24,6 +24,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
 from regmpc.app.bench_checkpoint import (
@@ -36,6 +37,7 @@ from regmpc.app.bench_checkpoint import (
 )
 from regmpc.app.bench_grid import RunSpec, changed_fields, load_grid, run_record
 from regmpc.common.archive import atomic_destination
+from regmpc.models.frozen import resolve_planning_dtype
 
 RESULT = "result.json"
 
@@ -225,8 +227,27 @@ def now() -> str:
     return datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
 
 
+def cpu_model() -> str:
+    """The CPU's model name from Linux's /proc/cpuinfo, else what ``platform`` reports."""
+    try:
+        lines = pathlib.Path("/proc/cpuinfo").read_text().splitlines()
+        return next(line for line in lines if line.startswith("model name")).split(":", 1)[1].strip()
+    except (OSError, StopIteration, IndexError):
+        return platform.processor() or platform.machine()
+
+
 def machine(threads: int) -> dict[str, Any]:
-    return {"processor": platform.processor() or platform.machine(), "cpus": os.cpu_count(), "threads": threads}
+    """What a run's minutes depend on besides its settings: the CPU (its model, the vector
+    instructions torch uses on it) and the precision ``planning_dtype="auto"`` resolves to there
+    (bfloat16 only with AMX or AVX512-BF16), so timings from two machines are told apart."""
+    return {
+        "processor": platform.processor() or platform.machine(),
+        "cpu_model": cpu_model(),
+        "cpu_capability": torch.backends.cpu.get_cpu_capability(),
+        "auto_planning_dtype": str(resolve_planning_dtype("auto", "cpu").dtype).removeprefix("torch."),
+        "cpus": os.cpu_count(),
+        "threads": threads,
+    }
 
 
 def execute_with_retry(spec: RunSpec, out: pathlib.Path, threads: int) -> dict[str, Any]:
