@@ -12,6 +12,7 @@ from __future__ import annotations
 import functools
 import itertools
 import pathlib
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -58,6 +59,12 @@ FLOAT32 = Precision()
 CPU_AUTO = Precision(torch.bfloat16, min_rows=384, min_rows_autograd=1024)
 
 
+def check_planning_dtype(name: str) -> None:
+    """:raises ValueError: ``name`` is not one of :data:`PLANNING_DTYPES`."""
+    if name not in PLANNING_DTYPES:
+        raise ValueError(f"planning_dtype must be one of {', '.join(map(repr, PLANNING_DTYPES))}, got {name!r}.")
+
+
 def resolve_planning_dtype(name: str, device: torch.device | str) -> Precision:
     """The precision planning rollouts run in: ``"auto"`` is bfloat16 on a CPU with AMX or
     AVX512-BF16 (for batches large enough to gain, :data:`CPU_AUTO`) and on a CUDA device with
@@ -65,11 +72,19 @@ def resolve_planning_dtype(name: str, device: torch.device | str) -> Precision:
 
     :raises ValueError: ``name`` is not one of :data:`PLANNING_DTYPES`.
     """
-    if name not in PLANNING_DTYPES:
-        raise ValueError(f"planning_dtype must be one of {', '.join(map(repr, PLANNING_DTYPES))}, got {name!r}.")
+    check_planning_dtype(name)
+    device = torch.device(device)
+    if name == "bfloat16" and device.type == "cpu" and not _cpu_has_fast_bfloat16():
+        # oneDNN emulates bfloat16 products without AMX or AVX512-BF16: 1.7 against 49 GFLOPS in
+        # float32 for a 256 x 200 by 200 x 200 product, one thread on an AVX2 AMD EPYC (2026-12-17).
+        warnings.warn(
+            "planning_dtype='bfloat16' on a CPU without AMX or AVX512-BF16: bfloat16 matrix products are "
+            "emulated here and run many times slower than float32; planning_dtype='auto' plans in float32 on it.",
+            UserWarning,
+            stacklevel=2,
+        )
     if name != "auto":
         return Precision(getattr(torch, name))
-    device = torch.device(device)
     if device.type == "cuda":
         fast = torch.cuda.is_available() and torch.cuda.is_bf16_supported()
         return Precision(torch.bfloat16) if fast else FLOAT32

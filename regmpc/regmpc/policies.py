@@ -19,7 +19,7 @@ from regmpc.common.buffers import EpisodeReplayBuffer
 from regmpc.common.denormals import flush_denormals
 from regmpc.common.types import History, RewardFn, TerminationFn
 from regmpc.models import Dynamics, WindowRegularizer, make_dynamics, make_regularizer
-from regmpc.models.frozen import resolve_planning_dtype
+from regmpc.models.frozen import check_planning_dtype, resolve_planning_dtype
 from regmpc.planning import Objective, Planner, TrajectoryObjective, make_planner
 from regmpc.planning.objective import ParticleObjective
 from regmpc.regmpc.plan_state import PlanState, PlanStateLayout
@@ -48,7 +48,7 @@ class MPCSettings:
             raise ValueError(f"horizon must be at least 1, got {self.horizon}.")
         if not np.isfinite(self.reg_weight) or self.reg_weight < 0:
             raise ValueError(f"reg_weight must be a finite number >= 0, got {self.reg_weight}.")
-        resolve_planning_dtype(self.planning_dtype, "cpu")
+        check_planning_dtype(self.planning_dtype)
 
     @classmethod
     def names(cls) -> tuple[str, ...]:

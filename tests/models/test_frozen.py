@@ -1,9 +1,11 @@
 """Planning copies of the networks: float32 equals the model, bfloat16 stays close, copies follow the weights."""
 
+import warnings
+
 import pytest
 import torch
 
-from regmpc.models import DenoisingAutoencoder, ProbabilisticDynamics
+from regmpc.models import DenoisingAutoencoder, ProbabilisticDynamics, frozen
 from regmpc.models.frozen import CPU_AUTO, FLOAT32, FrozenMLP, Precision, resolve_planning_dtype
 
 BFLOAT16 = Precision(torch.bfloat16)
@@ -104,6 +106,17 @@ def test_planning_dtype_names():
     assert resolve_planning_dtype("auto", "cpu") in (FLOAT32, CPU_AUTO)
     with pytest.raises(ValueError, match="planning_dtype must be one of 'auto', 'float32', 'bfloat16', got 'float16'"):
         resolve_planning_dtype("float16", "cpu")
+
+
+@pytest.mark.parametrize("fast", [True, False])
+def test_bfloat16_on_a_cpu_that_emulates_it_is_warned_about(monkeypatch, fast):
+    monkeypatch.setattr(frozen, "_cpu_has_fast_bfloat16", lambda: fast)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        assert resolve_planning_dtype("bfloat16", "cpu") == BFLOAT16
+        assert resolve_planning_dtype("auto", "cpu") == (CPU_AUTO if fast else FLOAT32)
+    messages = [str(warning.message) for warning in caught]
+    assert len(messages) == (0 if fast else 1) and all("without AMX or AVX512-BF16" in m for m in messages)
 
 
 def test_auto_computes_small_batches_in_float32():
