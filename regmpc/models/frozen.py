@@ -75,8 +75,8 @@ def resolve_planning_dtype(name: str, device: torch.device | str) -> Precision:
     check_planning_dtype(name)
     device = torch.device(device)
     if name == "bfloat16" and device.type == "cpu" and not _cpu_has_fast_bfloat16():
-        # oneDNN emulates bfloat16 products without AMX or AVX512-BF16: 1.7 against 49 GFLOPS in
-        # float32 for a 256 x 200 by 200 x 200 product, one thread on an AVX2 AMD EPYC (2026-12-17).
+        # oneDNN emulates bfloat16 products without AMX or AVX512-BF16: 2.9 against 54 GFLOPS in
+        # float32 on an AVX2 AMD EPYC (BENCHMARKS.md, "Planning in bfloat16").
         warnings.warn(
             "planning_dtype='bfloat16' on a CPU without AMX or AVX512-BF16: bfloat16 matrix products are "
             "emulated here and run many times slower than float32; planning_dtype='auto' plans in float32 on it.",
