@@ -37,6 +37,7 @@ from regmpc.app.bench_checkpoint import (
 )
 from regmpc.app.bench_grid import RunSpec, changed_fields, load_grid, run_record
 from regmpc.common.archive import atomic_destination
+from regmpc.common.cpu import cpuinfo_field
 from regmpc.models.frozen import resolve_planning_dtype
 
 RESULT = "result.json"
@@ -229,11 +230,7 @@ def now() -> str:
 
 def cpu_model() -> str:
     """The CPU's model name from Linux's /proc/cpuinfo, else what ``platform`` reports."""
-    try:
-        lines = pathlib.Path("/proc/cpuinfo").read_text().splitlines()
-        return next(line for line in lines if line.startswith("model name")).split(":", 1)[1].strip()
-    except (OSError, StopIteration, IndexError):
-        return platform.processor() or platform.machine()
+    return cpuinfo_field("model name") or platform.processor() or platform.machine()
 
 
 def machine(threads: int) -> dict[str, Any]:

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import functools
 import itertools
-import pathlib
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -20,6 +19,8 @@ from typing import Any
 import torch
 from torch import nn
 
+from regmpc.common.cpu import cpuinfo_field
+
 PLANNING_DTYPES = ("auto", "float32", "bfloat16")
 _CPU_BF16_FLAGS = ("amx_bf16", "avx512_bf16")
 
@@ -27,11 +28,8 @@ _CPU_BF16_FLAGS = ("amx_bf16", "avx512_bf16")
 @functools.cache
 def _cpu_has_fast_bfloat16() -> bool:
     """Whether this CPU multiplies bfloat16 matrices in hardware (AMX or AVX512-BF16; Linux flags)."""
-    try:
-        flags = next(line for line in pathlib.Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("flags"))
-    except (OSError, StopIteration):
-        return False
-    return any(flag in flags.split() for flag in _CPU_BF16_FLAGS) and torch.backends.mkldnn.is_available()
+    flags = (cpuinfo_field("flags") or "").split()
+    return any(flag in flags for flag in _CPU_BF16_FLAGS) and torch.backends.mkldnn.is_available()
 
 
 @dataclass(frozen=True)
