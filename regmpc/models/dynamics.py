@@ -154,7 +154,7 @@ class ProbabilisticDynamics(Dynamics):
     def _folded_network(self, precision: Precision, spread: bool) -> FrozenMLP:
         weights = [w.detach() for w in self.net.weights]
         biases = [b.detach() for b in self.net.biases]
-        in_mean, in_std = self.input_normalizer.mean, self.input_normalizer.std
+        in_mean, in_std = self.input_normalizer.mean, self.input_normalizer.divisor
         first = weights[0] / in_std[None, :, None]
         first_bias = biases[0] - (in_mean / in_std).view(1, 1, -1) @ weights[0]
         out = self.out_dim

@@ -9,19 +9,29 @@ from torch import nn
 class Normalizer(nn.Module):
     """Standardises the last dimension: ``(x - mean) / std``.
 
+    A feature whose standard deviation in the data is below ``min_std`` (a fixed goal, an always-zero
+    contact force) is constant: ``std`` records 0 for it, :meth:`normalize` leaves it unscaled (it
+    divides by 1, so constant inputs never blow up) and :meth:`denormalize` returns its mean. So a
+    model of changes never invents a change in a feature the data never changed: a Reacher rollout
+    whose network moved the fixed goal fed that move, divided by the goal's small spread over two
+    episodes, back in and diverged to inf within a few steps.
+
     :param dim: number of features.
-    :param min_std: features whose standard deviation is below this are left unscaled (std 1), so
-        constant inputs (a fixed goal, an always-zero contact force) never blow up.
+    :param min_std: the spread below which a feature counts as constant.
     """
 
     mean: torch.Tensor
     std: torch.Tensor
+    divisor: torch.Tensor
 
     def __init__(self, dim: int, min_std: float = 1e-6) -> None:
         super().__init__()
         self.min_std = min_std
         self.register_buffer("mean", torch.zeros(dim))
         self.register_buffer("std", torch.ones(dim))
+        # Derived from std, so not saved; files from before 0.5 (std 1 for constants) keep their behaviour.
+        self.register_buffer("divisor", torch.ones(dim), persistent=False)
+        self.register_load_state_dict_post_hook(lambda module, _keys: module.refresh_divisor())
 
     @torch.no_grad()
     def fit(self, data: torch.Tensor) -> None:
@@ -29,10 +39,16 @@ class Normalizer(nn.Module):
         flat = data.reshape(-1, data.shape[-1])
         self.mean.copy_(flat.mean(0))
         std = flat.std(0, unbiased=False)
-        self.std.copy_(torch.where(std < self.min_std, torch.ones_like(std), std))
+        self.std.copy_(torch.where(std < self.min_std, torch.zeros_like(std), std))
+        self.refresh_divisor()
+
+    @torch.no_grad()
+    def refresh_divisor(self) -> None:
+        """Recompute what :meth:`normalize` divides by after ``std`` changed (a fit, a load)."""
+        self.divisor.copy_(torch.where(self.std < self.min_std, torch.ones_like(self.std), self.std))
 
     def normalize(self, x: torch.Tensor) -> torch.Tensor:
-        return (x - self.mean) / self.std
+        return (x - self.mean) / self.divisor
 
     def denormalize(self, x: torch.Tensor) -> torch.Tensor:
         return x * self.std + self.mean

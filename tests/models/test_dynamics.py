@@ -1,6 +1,7 @@
 import torch
 
 from regmpc.models import ProbabilisticDynamics
+from regmpc.models.propagation import particle_step
 
 
 def _nonlinear_system(n: int) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
@@ -112,3 +113,21 @@ def test_weight_decay_must_be_a_non_negative_number():
             assert "weight_decay must be a number >= 0" in str(error)
         else:
             raise AssertionError(f"weight_decay={bad!r} was accepted")
+
+
+def test_a_feature_the_data_never_changed_stays_fixed_in_imagination():
+    # A goal fixed within each of two episodes, as Reacher's: the network may output anything for its
+    # change away from the data, but the model must not move it (a moved goal diverged rollouts to inf).
+    obs, act, next_obs = _nonlinear_system(400)
+    goal = torch.where(torch.arange(400) < 200, 0.100, 0.101)[:, None]
+    model = ProbabilisticDynamics(3, 1, hidden_sizes=(16, 16), ensemble_size=2)
+    model.fit(torch.cat([obs, goal], 1), act, torch.cat([next_obs, goal], 1), epochs=3, batch_size=64)
+    start = torch.tensor([[0.5, -0.5, 0.9]])  # a goal hundreds of its spreads away from the data
+    with torch.no_grad():
+        predicted, _ = model(start, torch.zeros(1, 1))
+        for step in (particle_step(model, "expectation", 1), particle_step(model, "ts_inf", 2)):
+            state = start.expand(2, -1)
+            for _ in range(25):
+                state, _ = step(state, torch.zeros(2, 1))
+            assert (state[:, 2] == 0.9).all()
+    assert (predicted[:, 0, 2] == 0.9).all()
