@@ -154,9 +154,9 @@ class ProbabilisticDynamics(Dynamics):
     def _folded_network(self, precision: Precision, spread: bool) -> FrozenMLP:
         weights = [w.detach() for w in self.net.weights]
         biases = [b.detach() for b in self.net.biases]
-        in_mean, in_std = self.input_normalizer.mean, self.input_normalizer.divisor
-        first = weights[0] / in_std[None, :, None]
-        first_bias = biases[0] - (in_mean / in_std).view(1, 1, -1) @ weights[0]
+        in_mean, in_divisor = self.input_normalizer.mean, self.input_normalizer.divisor
+        first = weights[0] / in_divisor[None, :, None]
+        first_bias = biases[0] - (in_mean / in_divisor).view(1, 1, -1) @ weights[0]
         out = self.out_dim
         last = weights[-1][..., :out] * self.target_normalizer.std
         last_bias = biases[-1][..., :out] * self.target_normalizer.std + self.target_normalizer.mean
