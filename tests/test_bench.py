@@ -5,11 +5,14 @@ import json
 import pathlib
 import shutil
 
+import gymnasium as gym
 import pytest
 import torch
 
+from regmpc import RegularizedMPC
 from regmpc.app.bench_grid import load_grid
 from regmpc.app.cli import main
+from regmpc.common.evaluation import evaluate
 
 SMOKE = pathlib.Path(__file__).parent.parent / "benchmarks" / "grids" / "smoke.yml"
 
@@ -39,7 +42,12 @@ def test_the_smoke_grid_gives_every_agent_kind_a_complete_result_folder(campaign
     machine = settings["machine"]  # what tells timings from two machines apart
     assert machine["cpu_capability"] == torch.backends.cpu.get_cpu_capability() and machine["cpu_model"]
     assert machine["auto_planning_dtype"] in ("float32", "bfloat16") and machine["threads"] >= 1
-    assert len(json.loads((folder / "evaluation.json").read_text())["returns"]) == 1
+    evaluation = json.loads((folder / "evaluation.json").read_text())
+    assert len(evaluation["returns"]) == 1
+    kept = RegularizedMPC.load(folder / "agent.zip")  # the final agent, evaluated again to the same return
+    again = evaluate(kept, gym.make("Pendulum-v1", max_episode_steps=50), 1, seed=evaluation["seed"], progress=False)
+    assert again == pytest.approx(evaluation["returns"])
+    assert not (campaign / "Pendulum-v1" / "sac" / "seed0" / "agent.zip").exists()  # an SB3 zip would hold pickles
 
 
 def test_a_second_call_runs_only_what_is_missing(campaign, tmp_path, capsys):

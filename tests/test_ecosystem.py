@@ -73,7 +73,7 @@ def test_a_missing_extra_is_one_line_naming_it(monkeypatch, capsys):
 def test_version_and_zoo_help_name_everything(capsys):
     with pytest.raises(SystemExit):
         main(["--version"])
-    assert "regmpc 0.5.0" in capsys.readouterr().out
+    assert "regmpc 0.5.1" in capsys.readouterr().out
     with pytest.raises(SystemExit):
         main(["zoo", "--help"])
     help_text = " ".join(capsys.readouterr().out.split())

@@ -330,6 +330,33 @@ def test_deterministic_predict_gives_the_same_action_for_the_same_observation(pl
     np.testing.assert_array_equal(first_stream, second_stream)  # not deterministic, but reproducible
 
 
+def test_deterministic_steps_of_an_episode_draw_afresh():
+    # Up to 0.5.0 every deterministic call replayed the planning seed's draws, at every step of an
+    # episode (on Reacher a CEM agent's evaluation fell from about -53 to -122 that way).
+    agent = RegularizedMPC("Pendulum-v1", **TINY, seed=5)
+    here, there = np.array([0.6, 0.8, -0.5], dtype=np.float32), np.array([-1.0, 0.0, 0.3], dtype=np.float32)
+    seeds = []
+    for obs in (here, there, here):
+        agent.predict(obs, deterministic=True)
+        seeds.append(agent.policy.generator.initial_seed())
+    assert seeds[0] != seeds[1] and seeds[0] == seeds[2]
+    other_seed = RegularizedMPC("Pendulum-v1", **TINY, seed=6)
+    other_seed.predict(here, deterministic=True)
+    assert other_seed.policy.generator.initial_seed() != seeds[0]
+
+
+def test_a_dae_agent_loads_to_plan_without_its_regulariser(tmp_path):
+    agent = RegularizedMPC("Pendulum-v1", **TINY, seed=3)
+    agent.save(tmp_path / "agent.zip")
+    plain = RegularizedMPC.load(tmp_path / "agent.zip", regularizer="none")
+    assert agent.policy.regularizer is not None and plain.policy.regularizer is None
+    plain_weights, saved_weights = plain.policy.dynamics.state_dict(), agent.policy.dynamics.state_dict()
+    assert all(torch.equal(plain_weights[name], saved_weights[name]) for name in saved_weights)
+    assert plain.predict(np.zeros(3, dtype=np.float32), deterministic=True)[0].shape == (1,)
+    with pytest.raises(ValueError, match=r"do not fit the settings given to load \(dynamics_kwargs\)"):
+        RegularizedMPC.load(tmp_path / "agent.zip", dynamics_kwargs=dict(hidden_sizes=[8]))
+
+
 # ----------------------------------------------------------------------------- 3: SIGKILL while saving
 SAVER = """
 import sys, gymnasium as gym, torch

@@ -5,7 +5,9 @@ A run's folder holds ``settings.json`` (the run, its settings, versions and mach
 ``monitor.csv`` of the training episodes, ``episodes.csv`` (return and length per training episode),
 ``evaluation.json`` (deterministic episodes of the final agent), ``timing.json`` (seconds of the
 whole run split into planning, model fitting, regulariser fitting, environment steps and the
-rest) and, written last, ``result.json``: a folder with it is complete.
+rest) and, written last, ``result.json``: a folder with it is complete. A RegularizedMPC-family
+run also keeps its final agent, ``agent.zip`` (plain data; gitignored, as every zip), for
+``regmpc evaluate`` to evaluate again.
 """
 
 from __future__ import annotations
@@ -41,6 +43,7 @@ from regmpc.common.cpu import cpuinfo_field
 from regmpc.models.frozen import resolve_planning_dtype
 
 RESULT = "result.json"
+AGENT = "agent.zip"  # the final agent of a RegularizedMPC-family run
 
 
 class TimedEnv(gym.Wrapper):
@@ -201,6 +204,8 @@ def execute(spec: RunSpec, out: pathlib.Path, threads: int, checkpoint_every_s: 
     if hasattr(agent, "episode_history"):
         write_json(folder / "episode_history.json", agent.episode_history)
     env.close()
+    if is_resumable(agent):
+        agent.save(folder / AGENT)
     started = time.perf_counter()
     evaluation = evaluate(
         agent, gym.make(spec.task, **spec.env_kwargs), spec.eval_episodes, seed=10_000 + spec.seed, progress=False

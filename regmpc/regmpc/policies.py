@@ -5,6 +5,7 @@ a product a hundredfold, and the SiLU networks make them."""
 
 from __future__ import annotations
 
+import hashlib
 import time
 from dataclasses import dataclass, field, fields
 from typing import Any
@@ -23,6 +24,19 @@ from regmpc.models.frozen import check_planning_dtype, resolve_planning_dtype
 from regmpc.planning import Objective, Planner, TrajectoryObjective, make_planner
 from regmpc.planning.objective import ParticleObjective
 from regmpc.regmpc.plan_state import PlanState, PlanStateLayout
+
+
+def observation_seed(planning_seed: int, observations: torch.Tensor) -> int:
+    """A 64-bit seed from ``planning_seed`` and the bytes of ``observations`` (B, O).
+
+    Up to 0.5.0 ``deterministic=True`` reseeded with the planning seed alone, so every step of an
+    episode planned from the same candidates, restarts and particles. On Reacher a CEM + DAE agent
+    returned -143, -89 and -135 on three goals that way, and -53, -58 and -47 from one stream of
+    draws (BENCHMARKS.md, "What deterministic=True replayed").
+    """
+    digest = hashlib.blake2b(f"{planning_seed}|".encode(), digest_size=8)
+    digest.update(observations.detach().cpu().numpy().tobytes())
+    return int.from_bytes(digest.digest(), "little")
 
 
 @dataclass(frozen=True)
@@ -205,10 +219,12 @@ class MPCPolicy(BasePolicy):
     ) -> tuple[np.ndarray, PlanState]:
         """Plan for one observation or a batch (n_envs, O) and return the first actions.
 
-        With a planning seed (the agent's ``seed``), ``deterministic=True`` replays the same random
-        draws on every call, so the same observation and state give the same action, as for any SB3
-        agent; ``deterministic=False`` continues one reproducible stream. (Exploration noise is the
-        agent's ``action_noise``, added during training as SB3 does.)
+        With a planning seed (the agent's ``seed``), ``deterministic=True`` draws from the generator
+        seeded with the planning seed and the observation's bytes, so the same observation and state
+        give the same action, as for any SB3 agent, while successive steps of an episode see fresh
+        draws (one set of draws replayed at every step biases the plans: see :func:`observation_seed`);
+        ``deterministic=False`` continues one reproducible stream. (Exploration noise is the agent's
+        ``action_noise``, added during training as SB3 does.)
 
         :return: actions in the environment's units, and the next state (see :mod:`regmpc.regmpc.plan_state`).
         """
@@ -218,7 +234,7 @@ class MPCPolicy(BasePolicy):
         obs_tensor = obs_tensor.float().reshape(-1, self.obs_dim)
         inputs = self.state_layout.unpack(state, episode_start, obs_tensor.shape[0], self.device)
         if deterministic and self.generator is not None:
-            self.generator.manual_seed(self.planning_seed)  # type: ignore[arg-type]
+            self.generator.manual_seed(observation_seed(self.planning_seed, obs_tensor))  # type: ignore[arg-type]
         with torch.no_grad():
             plan, info = self.plan(obs_tensor, inputs.initial_plans, inputs.previous_elites, inputs.history)
         self.last_plan_info = info

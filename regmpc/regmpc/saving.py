@@ -198,7 +198,17 @@ def read_agent(
     agent.reward_origin = {name: data["functions"].get(name) for name in FUNCTIONS}
     agent.train_freq = tuple(data["train_freq"])
     agent._setup_model()
-    agent.policy.load_state_dict(weights["policy"])
+    policy_weights = weights["policy"]
+    if "regularizer" in overrides and agent.policy.regularizer is None:  # plan without the saved regulariser
+        policy_weights = {name: value for name, value in policy_weights.items() if not name.startswith("regularizer.")}
+    try:
+        agent.policy.load_state_dict(policy_weights)
+    except RuntimeError as error:
+        raise ValueError(
+            f"The networks saved in {path} do not fit the settings given to load ({', '.join(sorted(overrides))}): "
+            "those may change how the agent plans (planner, horizon, reg_weight, regularizer='none', ...) but not the "
+            f"shape of a saved network. {error}"
+        ) from error
     for name, value in progress.items():
         setattr(agent, name, value)
     return agent
