@@ -332,7 +332,7 @@ def test_deterministic_predict_gives_the_same_action_for_the_same_observation(pl
 
 def test_deterministic_steps_of_an_episode_draw_afresh():
     # Up to 0.5.0 every deterministic call replayed the planning seed's draws, at every step of an
-    # episode (on Reacher a CEM agent's evaluation fell from about -53 to -122 that way).
+    # episode (on Reacher a CEM + DAE agent's evaluation fell from about -53 to -122 that way).
     agent = RegularizedMPC("Pendulum-v1", **TINY, seed=5)
     here, there = np.array([0.6, 0.8, -0.5], dtype=np.float32), np.array([-1.0, 0.0, 0.3], dtype=np.float32)
     seeds = []

@@ -222,7 +222,8 @@ class MPCPolicy(BasePolicy):
         With a planning seed (the agent's ``seed``), ``deterministic=True`` draws from the generator
         seeded with the planning seed and the observation's bytes, so the same observation and state
         give the same action, as for any SB3 agent, while successive steps of an episode see fresh
-        draws (one set of draws replayed at every step biases the plans: see :func:`observation_seed`);
+        draws (one set of draws replayed at every step cost a Reacher agent much of its return:
+        see :func:`observation_seed`);
         ``deterministic=False`` continues one reproducible stream. (Exploration noise is the agent's
         ``action_noise``, added during training as SB3 does.)
 
