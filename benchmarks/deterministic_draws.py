@@ -24,12 +24,10 @@ from unittest import mock
 import gymnasium as gym
 import numpy as np
 import torch
-from stable_baselines3.common.evaluation import evaluate_policy
-from stable_baselines3.common.vec_env import DummyVecEnv
 
 import regmpc.regmpc.policies
 from regmpc import RegularizedMPC
-from regmpc.common.evaluation import SeededResets
+from regmpc.common.evaluation import evaluate
 
 WAYS = ("replayed", "per_observation", "stream")
 
@@ -37,14 +35,9 @@ WAYS = ("replayed", "per_observation", "stream")
 def evaluate_one_way(agent: RegularizedMPC, env_id: str, way: str, seed: int, episodes: int) -> list[float]:
     """Returns of ``episodes`` episodes of ``agent`` drawing its planners' numbers the ``way`` named."""
     agent.set_random_seed(seed)
-    vec_env = DummyVecEnv([lambda: SeededResets(gym.make(env_id), 10_000 + seed)])
     replay = mock.patch.object(regmpc.regmpc.policies, "observation_seed", lambda planning_seed, observations: planning_seed)
     with replay if way == "replayed" else contextlib.nullcontext():
-        returns, _ = evaluate_policy(
-            agent, vec_env, n_eval_episodes=episodes, deterministic=way != "stream", return_episode_rewards=True, warn=False
-        )
-    assert isinstance(returns, list)  # return_episode_rewards=True
-    return [float(value) for value in returns]
+        return evaluate(agent, gym.make(env_id), episodes, seed=10_000 + seed, progress=False, deterministic=way != "stream")
 
 
 def main() -> None:

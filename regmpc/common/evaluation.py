@@ -23,9 +23,11 @@ class SeededResets(gym.Wrapper):
         return self.env.reset(seed=self.next_seed - 1 if seed is None else seed, options=options)
 
 
-def evaluate(agent: Any, env: gym.Env, episodes: int, seed: int, progress: bool = True) -> list[float]:
-    """Returns of ``episodes`` deterministic episodes of ``agent`` on ``env``, episode k from
-    ``reset(seed=seed + k)``."""
+def evaluate(
+    agent: Any, env: gym.Env, episodes: int, seed: int, progress: bool = True, deterministic: bool = True
+) -> list[float]:
+    """Returns of ``episodes`` episodes of ``agent`` on ``env`` (``predict(deterministic=...)``), episode
+    k from ``reset(seed=seed + k)``."""
     from stable_baselines3.common.evaluation import evaluate_policy
     from stable_baselines3.common.vec_env import DummyVecEnv
 
@@ -40,7 +42,7 @@ def evaluate(agent: Any, env: gym.Env, episodes: int, seed: int, progress: bool 
             agent,
             vec_env,
             n_eval_episodes=episodes,
-            deterministic=True,
+            deterministic=deterministic,
             return_episode_rewards=True,
             warn=False,
             callback=count_episodes,
