@@ -2,6 +2,9 @@
 
 from typing import Any
 
+import gymnasium as gym
+from stable_baselines3.common.monitor import Monitor
+
 from regmpc.planning import planner_settings
 
 
@@ -20,6 +23,17 @@ def small_planner(
 def tiny_networks(width: list[int]) -> dict[str, Any]:
     """The dynamics model and the DAE with hidden widths ``width``."""
     return dict(dynamics_kwargs=dict(hidden_sizes=width), regularizer_kwargs=dict(hidden_sizes=width))
+
+
+# A CEM agent on Pendulum small enough to learn in seconds (the trust tests' agent).
+TINY_AGENT = dict(
+    horizon=8, planner_kwargs=small_planner("cem", 64, 8, 5), model_epochs=5, batch_size=32, **tiny_networks([32, 32])
+)
+
+
+def short_pendulum(steps: int = 50) -> Monitor:
+    """Pendulum-v1 truncated at ``steps``, monitored."""
+    return Monitor(gym.make("Pendulum-v1", max_episode_steps=steps))
 
 
 def build_and_unpack_wheel(folder):

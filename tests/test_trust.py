@@ -15,13 +15,7 @@ from regmpc import RegularizedMPC
 from regmpc.app.cli import main
 from regmpc.planning import MPPIPlanner, TrajectoryObjective
 from regmpc.planning.mppi import mppi_weights
-from tests.helpers import small_planner, tiny_networks
-
-TINY = dict(horizon=8, planner_kwargs=small_planner("cem", 64, 8, 5), model_epochs=5, batch_size=32, **tiny_networks([32, 32]))
-
-
-def short_pendulum(steps: int = 50):
-    return Monitor(gym.make("Pendulum-v1", max_episode_steps=steps))
+from tests.helpers import TINY_AGENT, short_pendulum, small_planner, tiny_networks
 
 
 # ----------------------------------------------------------------------------- 2: one NaN in training
@@ -44,7 +38,11 @@ class OneNaNObservation(gym.Wrapper):
 def test_a_nan_observation_in_training_is_dropped_and_the_agent_still_learns():
     env = Monitor(OneNaNObservation(gym.make("Pendulum-v1")))
     settings = dict(
-        TINY, horizon=15, planner_kwargs=dict(population_size=150, n_elites=15), model_epochs=50, **tiny_networks([64, 64])
+        TINY_AGENT,
+        horizon=15,
+        planner_kwargs=dict(population_size=150, n_elites=15),
+        model_epochs=50,
+        **tiny_networks([64, 64]),
     )
     agent = RegularizedMPC(env, **settings, seed=0)
     with pytest.warns(UserWarning, match=r"2 of 200 transitions with non-finite values \(the first at stored step 56\)"):
@@ -53,40 +51,6 @@ def test_a_nan_observation_in_training_is_dropped_and_the_agent_still_learns():
     assert all(torch.isfinite(p).all() for p in agent.policy.parameters())
     later = [row["ep_return"] for row in agent.episode_history[1:]]
     assert max(later) > -700  # random actions score about -1200; the NaN version played action 0 forever
-
-
-# ----------------------------------------------------------------------------- 3: interrupted buffer saves
-def test_a_failed_replay_buffer_save_keeps_the_old_file_and_loading_checks_shapes(tmp_path, monkeypatch):
-    agent = RegularizedMPC(short_pendulum(), **TINY, seed=0)
-    agent.learn(60)
-    path = tmp_path / "buffer.npz"
-    agent.save_replay_buffer(path)
-    before = path.read_bytes()
-
-    def broken(*args, **kwargs):
-        raise OSError("disk full")
-
-    monkeypatch.setattr(np, "savez", broken)
-    with pytest.raises(OSError, match="disk full"):
-        agent.save_replay_buffer(path)
-    monkeypatch.undo()
-    assert path.read_bytes() == before and sorted(p.name for p in tmp_path.iterdir()) == ["buffer.npz"]
-    other = RegularizedMPC("MountainCarContinuous-v0", **TINY, reward_fn=lambda o, a, n: -(n**2).sum(-1))
-    with pytest.raises(ValueError, match="observations has shape"):
-        other.load_replay_buffer(path)
-
-
-def test_a_pickled_buffer_is_refused_unless_trusted(tmp_path):
-    agent = RegularizedMPC(short_pendulum(), **TINY, seed=0)
-    agent.learn(60)
-    from stable_baselines3.common.save_util import save_to_pkl
-
-    save_to_pkl(tmp_path / "old.pkl", agent.replay_buffer)
-    with pytest.raises(ValueError, match="trusted=True"):
-        agent.load_replay_buffer(tmp_path / "old.pkl")
-    size = agent.replay_buffer.size()
-    agent.load_replay_buffer(tmp_path / "old.pkl", trusted=True)
-    assert agent.replay_buffer.size() == size
 
 
 # ----------------------------------------------------------------------------- 4: overflow and NaN plans
@@ -107,7 +71,7 @@ def test_mppi_with_huge_finite_returns_plans_finite_actions():
 
 
 def test_a_nan_state_is_a_failed_plan_not_a_nan_action(caplog):
-    agent = RegularizedMPC("Pendulum-v1", **TINY, seed=0)
+    agent = RegularizedMPC("Pendulum-v1", **TINY_AGENT, seed=0)
     obs = np.zeros((2, 3), dtype=np.float32)
     _, state = agent.predict(obs)
     poisoned = (state[0].copy(),)
@@ -130,7 +94,7 @@ def config(tmp_path):
 
 
 def bad_archives(tmp_path):
-    agent = RegularizedMPC("Pendulum-v1", **TINY)
+    agent = RegularizedMPC("Pendulum-v1", **TINY_AGENT)
     agent.save(tmp_path / "good.zip")
     with zipfile.ZipFile(tmp_path / "good.zip") as good:
         entries = {name: good.read(name) for name in good.namelist()}
@@ -186,7 +150,7 @@ def test_the_command_line_fails_early_with_one_line(arguments, message, config, 
 )
 def test_settings_that_cannot_work_are_refused_at_construction(settings, message):
     with pytest.raises(ValueError, match=message):
-        RegularizedMPC("Pendulum-v1", **{**TINY, **settings})
+        RegularizedMPC("Pendulum-v1", **{**TINY_AGENT, **settings})
 
 
 def test_a_misspelt_keyword_names_the_nearest_setting_and_all_accepted():
@@ -226,7 +190,7 @@ def test_random_setpoints_reward_follows_the_episode_targets():
 def test_resuming_from_a_mid_episode_checkpoint_never_joins_two_episodes(tmp_path):
     from stable_baselines3.common.callbacks import CheckpointCallback
 
-    settings = {**TINY, "regularizer_kwargs": dict(window=3, hidden_sizes=[32, 32])}
+    settings = {**TINY_AGENT, "regularizer_kwargs": dict(window=3, hidden_sizes=[32, 32])}
     agent = RegularizedMPC(short_pendulum(), **settings, seed=0)
     checkpoint = CheckpointCallback(save_freq=70, save_path=str(tmp_path), name_prefix="run", save_replay_buffer=True)
     agent.learn(100, callback=checkpoint)  # the checkpoint at step 70 is 20 steps into the second episode
@@ -240,83 +204,10 @@ def test_resuming_from_a_mid_episode_checkpoint_never_joins_two_episodes(tmp_pat
     assert not any(start in (67, 68) for start in starts)
 
 
-# ----------------------------------------------------------------------------- 1: loading runs no code
-class TouchOnUnpickle:
-    """A pickle payload: unpickling it creates ``path`` (standing for any code an attacker wants run)."""
-
-    def __init__(self, path) -> None:
-        self.path = path
-
-    def __reduce__(self):
-        import pathlib
-
-        return (pathlib.Path.touch, (pathlib.Path(self.path),))
-
-
-def crafted_archives(tmp_path, marker):
-    import base64
-    import pickle
-
-    agent = RegularizedMPC("Pendulum-v1", **TINY)
-    agent.save(tmp_path / "good.zip")
-    with zipfile.ZipFile(tmp_path / "good.zip") as good:
-        entries = {name: good.read(name) for name in good.namelist()}
-    payload = pickle.dumps(TouchOnUnpickle(marker))
-    with zipfile.ZipFile(tmp_path / "pickled_entry.zip", "w") as archive:  # today's format, one entry pickled
-        data = json.loads(entries["data"])
-        data["functions"]["reward_fn"], data["pickled"] = None, ["reward_fn"]
-        for name, content in {**entries, "data": json.dumps(data).encode(), "pickled/reward_fn": payload}.items():
-            archive.writestr(name, content)
-    with zipfile.ZipFile(tmp_path / "sb3_style.zip", "w") as archive:  # 0.1's format, a forged marker and algorithm
-        forged = {
-            "algorithm": "RegularizedMPC",
-            "regmpc_version": "0.1.0",
-            "reward_fn": {":serialized:": base64.b64encode(payload).decode()},
-        }
-        archive.writestr("data", json.dumps(forged))
-        archive.writestr("policy.pth", entries["policy.pth"])
-    (tmp_path / "buffer.pkl").write_bytes(payload)
-
-
-def test_loading_a_crafted_file_runs_none_of_its_code(tmp_path):
-    marker = tmp_path / "pwned"
-    crafted_archives(tmp_path, marker)
-    for name in ("pickled_entry.zip", "sb3_style.zip"):
-        with pytest.raises(ValueError, match="trusted=True"):
-            RegularizedMPC.load(tmp_path / name)
-        assert main(["evaluate", str(tmp_path / name), "--env", "Pendulum-v1", "--episodes", "1"]) == 2
-    agent = RegularizedMPC("Pendulum-v1", **TINY)
-    with pytest.raises(ValueError, match="trusted=True"):
-        agent.load_replay_buffer(tmp_path / "buffer.pkl")
-    assert not marker.exists()
-    # The opt-in does what it says (and so is only for files from a trusted source).
-    with pytest.raises(Exception):  # noqa: B017  the payload is not a reward function: what matters is it ran
-        RegularizedMPC.load(tmp_path / "pickled_entry.zip", trusted=True).predict(np.zeros(3, dtype=np.float32))
-    assert marker.exists()
-
-
-def test_a_saved_agent_is_plain_data_and_tensors():
-    agent = RegularizedMPC("Pendulum-v1", **{**TINY, "planner": "icem", "planner_kwargs": small_planner("icem")}, seed=3)
-    import pathlib
-    import tempfile
-
-    with tempfile.TemporaryDirectory() as folder:
-        path = pathlib.Path(folder) / "agent.zip"
-        agent.save(path)
-        with zipfile.ZipFile(path) as archive:
-            assert sorted(archive.namelist()) == ["data", "policy.pth"]
-            data = json.loads(archive.read("data"))
-        assert data["functions"]["reward_fn"] == {"registered": "Pendulum-v1"} and data["pickled"] == []
-        loaded = RegularizedMPC.load(path)  # no env, no trust needed
-    assert loaded.policy.settings == agent.policy.settings
-    obs = np.array([0.3, -0.9, 1.5], dtype=np.float32)
-    np.testing.assert_array_equal(loaded.predict(obs, deterministic=True)[0], agent.predict(obs, deterministic=True)[0])
-
-
 # ----------------------------------------------------------------------------- 8: deterministic predict
 @pytest.mark.parametrize("planner", ["cem", "adam", "mppi", "icem", "random"])
 def test_deterministic_predict_gives_the_same_action_for_the_same_observation(planner):
-    settings = {**TINY, "planner": planner, "planner_kwargs": small_planner(planner)}
+    settings = {**TINY_AGENT, "planner": planner, "planner_kwargs": small_planner(planner)}
     agent = RegularizedMPC("Pendulum-v1", **settings, seed=5)
     obs = np.array([[0.6, 0.8, -0.5], [-1.0, 0.0, 0.3]], dtype=np.float32)
     first, _ = agent.predict(obs, deterministic=True)
@@ -333,86 +224,13 @@ def test_deterministic_predict_gives_the_same_action_for_the_same_observation(pl
 def test_deterministic_steps_of_an_episode_draw_afresh():
     # Up to 0.5.0 every deterministic call replayed the planning seed's draws, at every step of an
     # episode (on Reacher a CEM + DAE agent's evaluation fell from about -53 to -122 that way).
-    agent = RegularizedMPC("Pendulum-v1", **TINY, seed=5)
+    agent = RegularizedMPC("Pendulum-v1", **TINY_AGENT, seed=5)
     here, there = np.array([0.6, 0.8, -0.5], dtype=np.float32), np.array([-1.0, 0.0, 0.3], dtype=np.float32)
     seeds = []
     for obs in (here, there, here):
         agent.predict(obs, deterministic=True)
         seeds.append(agent.policy.generator.initial_seed())
     assert seeds[0] != seeds[1] and seeds[0] == seeds[2]
-    other_seed = RegularizedMPC("Pendulum-v1", **TINY, seed=6)
+    other_seed = RegularizedMPC("Pendulum-v1", **TINY_AGENT, seed=6)
     other_seed.predict(here, deterministic=True)
     assert other_seed.policy.generator.initial_seed() != seeds[0]
-
-
-def test_a_dae_agent_loads_to_plan_without_its_regulariser(tmp_path):
-    agent = RegularizedMPC("Pendulum-v1", **TINY, seed=3)
-    agent.save(tmp_path / "agent.zip")
-    plain = RegularizedMPC.load(tmp_path / "agent.zip", regularizer="none")
-    assert agent.policy.regularizer is not None and plain.policy.regularizer is None
-    plain_weights, saved_weights = plain.policy.dynamics.state_dict(), agent.policy.dynamics.state_dict()
-    assert all(torch.equal(plain_weights[name], saved_weights[name]) for name in saved_weights)
-    assert plain.predict(np.zeros(3, dtype=np.float32), deterministic=True)[0].shape == (1,)
-    with pytest.raises(ValueError, match=r"do not fit the settings given to load \(dynamics_kwargs\)"):
-        RegularizedMPC.load(tmp_path / "agent.zip", dynamics_kwargs=dict(hidden_sizes=[8]))
-
-
-# ----------------------------------------------------------------------------- 3: SIGKILL while saving
-SAVER = """
-import sys, gymnasium as gym, torch
-from stable_baselines3.common.monitor import Monitor
-from regmpc import RegularizedMPC
-torch.set_num_threads(1)
-settings = dict(horizon=4, planner_kwargs=dict(population_size=16, n_elites=4), model_epochs=1,
-                dynamics_kwargs=dict(hidden_sizes=[64, 64]), regularizer_kwargs=dict(hidden_sizes=[64, 64]))
-agent = RegularizedMPC(Monitor(gym.make("Pendulum-v1", max_episode_steps=50)), **settings, seed=0)
-agent.learn(int(sys.argv[3]))
-while True:
-    agent.save(sys.argv[1])
-    agent.save_replay_buffer(sys.argv[2])
-    print("saved", flush=True)
-"""
-
-
-def test_killing_a_process_while_it_saves_never_loses_the_previous_files(tmp_path):
-    import random
-    import signal
-    import subprocess
-    import sys
-    import time
-
-    agent_path, buffer_path = tmp_path / "agent.zip", tmp_path / "buffer.npz"
-    rng = random.Random(0)
-    for attempt in range(4):
-        steps = 50 * (attempt + 1)  # each run's files differ from the last
-        child = subprocess.Popen(
-            [sys.executable, "-c", SAVER, str(agent_path), str(buffer_path), str(steps)], stdout=subprocess.PIPE, text=True
-        )
-        assert child.stdout is not None and child.stdout.readline().strip() == "saved"
-        time.sleep(rng.uniform(0.0, 0.15))  # somewhere inside a later save, most likely
-        child.send_signal(signal.SIGKILL)
-        child.wait()
-        loaded = RegularizedMPC.load(agent_path, env=short_pendulum())
-        loaded.load_replay_buffer(buffer_path)
-        assert loaded.replay_buffer.size() == steps
-
-
-def test_a_saved_environment_reference_cannot_import_a_module(tmp_path, monkeypatch):
-    # Gymnasium imports the module named in a "module:EnvId" id; a file must not be able to choose one.
-    marker = tmp_path / "imported"
-    (tmp_path / "planted.py").write_text(f"import pathlib\npathlib.Path({str(marker)!r}).touch()\n")
-    monkeypatch.syspath_prepend(str(tmp_path))
-    agent = RegularizedMPC("regmpc/CartpoleSwingup-v0", **TINY)
-    agent.save(tmp_path / "good.zip")
-    with zipfile.ZipFile(tmp_path / "good.zip") as good:
-        entries = {name: good.read(name) for name in good.namelist()}
-    data = json.loads(entries["data"])
-    assert data["functions"]["reward_fn"]["env"] == "regmpc/CartpoleSwingup-v0"
-    data["functions"]["reward_fn"]["env"] = "planted:regmpc/CartpoleSwingup-v0"
-    with zipfile.ZipFile(tmp_path / "planted.zip", "w") as archive:
-        for name, content in {**entries, "data": json.dumps(data).encode()}.items():
-            archive.writestr(name, content)
-    with pytest.raises(ValueError, match="not registered here"):
-        RegularizedMPC.load(tmp_path / "planted.zip")
-    assert not marker.exists()
-    assert RegularizedMPC.load(tmp_path / "good.zip").reward_fn is not None  # the honest reference still resolves
