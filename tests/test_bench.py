@@ -9,6 +9,7 @@ import gymnasium as gym
 import pytest
 import torch
 
+import regmpc
 from regmpc import RegularizedMPC
 from regmpc.app.bench_grid import load_grid
 from regmpc.app.cli import main
@@ -99,7 +100,26 @@ def test_the_report_tabulates_and_draws_every_complete_run(campaign, capsys):
     assert "6 complete runs (6 of the 6 its grids name)" in table
     assert sum(line.startswith("| Pendulum-v1 |") for line in table.splitlines()) == 6
     assert (campaign / "curves.png").stat().st_size > 10_000
-    assert "Missing" not in table
+    assert "Missing" not in table and "replayed draws" not in table
+
+
+def test_the_report_marks_finals_evaluated_with_replayed_draws(campaign, tmp_path):
+    out = tmp_path / "copy"
+    shutil.copytree(campaign, out)
+    for agent in ("cem_dae", "sac"):  # as 0.5.0 wrote them: evaluation.json without its version
+        folder = out / "Pendulum-v1" / agent / "seed0"
+        evaluation = json.loads((folder / "evaluation.json").read_text())
+        assert evaluation.pop("regmpc") == regmpc.__version__
+        (folder / "evaluation.json").write_text(json.dumps(evaluation))
+        settings = json.loads((folder / "settings.json").read_text())
+        settings["versions"]["regmpc"] = "0.5.0"
+        (folder / "settings.json").write_text(json.dumps(settings))
+    assert main(["bench", "report", str(out)]) == 0
+    table = (out / "report.md").read_text()
+    rows = {line.split(" | ")[1]: line for line in table.splitlines() if line.startswith("| Pendulum")}
+    assert "(replayed draws: 1 of 1)" in rows["cem_dae"]
+    assert "replayed" not in rows["sac"] + rows["adam"]  # SAC's deterministic actions draw nothing; adam ran as now
+    assert "'replayed draws': finals evaluated by regmpc 0.5.0 or earlier" in table
 
 
 def test_the_report_keeps_runs_of_settings_since_changed_apart(campaign, tmp_path):

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import pathlib
+import re
 from collections.abc import Sequence
 from typing import Any
 
@@ -23,6 +24,30 @@ from regmpc.common.archive import atomic_destination
 
 BOOTSTRAP_REPS = 2000
 EARLIER = " (earlier settings)"
+REPLAYED_UP_TO = (0, 5, 0)  # the last regmpc whose deterministic predict replayed the seed's draws at every step
+
+
+def release(version: str) -> tuple[int, int, int]:
+    """``"0.5.1"`` (or ``"0.5.1.dev0"``) -> ``(0, 5, 1)``."""
+    found = re.match(r"(\d+)\.(\d+)\.(\d+)", version)
+    if found is None:
+        raise ValueError(f"Not a version of the form MAJOR.MINOR.PATCH: {version!r}.")
+    major, minor, patch = found.groups()
+    return int(major), int(minor), int(patch)
+
+
+def evaluated_with_replayed_draws(settings: dict[str, Any], outcome: dict[str, Any], evaluation: dict[str, Any]) -> bool:
+    """Whether a run's final evaluation (its ``evaluation.json``) came from a RegularizedMPC-family
+    agent of regmpc 0.5.0 or earlier, whose ``deterministic=True`` reseeded the planner with the
+    agent's seed alone at every step, so every step planned from the same draws. Files written
+    before evaluation.json named its version: the version that last resumed the run, else started it."""
+    from regmpc.app.zoo import zoo_algorithms
+
+    if settings["algo"] not in zoo_algorithms():
+        return False
+    started_or_resumed = [settings["versions"], *(resumed["versions"] for resumed in outcome.get("resumed", []))]
+    version = evaluation.get("regmpc") or started_or_resumed[-1]["regmpc"]
+    return release(version) <= REPLAYED_UP_TO
 
 
 def read_runs(out: pathlib.Path, grid: Sequence[RunSpec] = ()) -> dict[tuple[str, str], list[dict[str, Any]]]:
@@ -36,11 +61,13 @@ def read_runs(out: pathlib.Path, grid: Sequence[RunSpec] = ()) -> dict[tuple[str
         folder = result.parent
         settings = json.loads((folder / "settings.json").read_text())
         outcome = json.loads(result.read_text())
+        evaluation = json.loads((folder / "evaluation.json").read_text())
         run = {
             "seed": settings["seed"],
             "train": outcome["train_returns"],
             "finished": outcome.get("finished", ""),
-            "eval": json.loads((folder / "evaluation.json").read_text())["returns"],
+            "eval": evaluation["returns"],
+            "replayed_draws": evaluated_with_replayed_draws(settings, outcome, evaluation),
             "timing": json.loads((folder / "timing.json").read_text()),
             "timesteps": settings["timesteps"],
             "record": settings,
@@ -180,6 +207,7 @@ def report(
     tasks = sorted({task for task, _ in groups})
     figure, axes = new_figure(1, max(len(tasks), 1), size=(6.0 * max(len(tasks), 1), 4.4))
     axes = np.atleast_1d(axes).ravel()
+    any_replayed = False
     for column, task in enumerate(tasks):
         axis = axes[column]
         for (group_task, agent), runs in sorted(groups.items()):
@@ -192,10 +220,13 @@ def report(
             final = np.array([np.mean(run["eval"]) for run in runs])
             minutes = np.mean([run["timing"]["total_s"] for run in runs]) / 60
             late_cell = _cell(interval(late)) if np.isfinite(late).all() else "-"
+            replayed = sum(run["replayed_draws"] for run in runs)
+            replayed_note = f" (replayed draws: {replayed} of {len(runs)})" if replayed else ""
             lines.append(
                 f"| {task} | {agent} | {len(runs)} | {episodes} | {_cell(interval(first))} | {late_cell} | "
-                f"{_cell(interval(final))} | {minutes:.1f} |"
+                f"{_cell(interval(final))}{replayed_note} | {minutes:.1f} |"
             )
+            any_replayed = any_replayed or bool(replayed)
             shown = train[:, :curves_episodes] if curves_episodes else train
             mean, low, high = curve_band(shown)
             x = np.arange(1, shown.shape[1] + 1)
@@ -205,6 +236,12 @@ def report(
         axis.set_xlabel("training episode")
         axis.set_ylabel("return")
         axis.legend(fontsize=7)
+    if any_replayed:
+        lines += [
+            "",
+            "'replayed draws': finals evaluated by regmpc 0.5.0 or earlier, whose deterministic predict planned every",
+            "step from the same random draws; they can understate the agent (the training columns are unaffected).",
+        ]
     if missing or failed:
         lines += ["", f"Missing ({len(missing)}): " + (", ".join(spec.run_id for spec in missing) or "none") + "."]
         lines += [f"Failed twice in the last run of the campaign: {', '.join(failed)}."] if failed else []

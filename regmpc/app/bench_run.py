@@ -151,6 +151,7 @@ def execute(spec: RunSpec, out: pathlib.Path, threads: int, checkpoint_every_s: 
     import torch
 
     from regmpc.common.evaluation import evaluate
+    from regmpc.version import __version__
 
     torch.set_num_threads(threads)
     folder = out / spec.run_id
@@ -212,7 +213,7 @@ def execute(spec: RunSpec, out: pathlib.Path, threads: int, checkpoint_every_s: 
     )
     write_json(
         folder / "evaluation.json",
-        {"returns": evaluation, "seed": 10_000 + spec.seed, "seconds": time.perf_counter() - started},
+        {"returns": evaluation, "seed": 10_000 + spec.seed, "seconds": time.perf_counter() - started, "regmpc": __version__},
     )
     result = {
         "run_id": spec.run_id,
