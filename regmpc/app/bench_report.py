@@ -240,7 +240,7 @@ def report(
         lines += [
             "",
             "'replayed draws': finals evaluated by regmpc 0.5.0 or earlier, whose deterministic predict planned every",
-            "step from the same random draws; they can understate the agent (the training columns are unaffected).",
+            "step from the same random draws; they can be far from a fresh-draw evaluation (training columns unaffected).",
         ]
     if missing or failed:
         lines += ["", f"Missing ({len(missing)}): " + (", ".join(spec.run_id for spec in missing) or "none") + "."]
