@@ -5,7 +5,8 @@ Returns are compared per task (no normalisation across tasks), so each table row
 one task, its seeds the runs. Runs the grid asked for but the folder lacks are listed as missing,
 unless a folder of the same report holds a run of the same task, seed and settings under another
 agent's name (an ablation's row that a shipped config later adopted): that run is counted for both
-names, and the report says so.
+names, and the report says so. Finals that regmpc 0.5.0 or earlier evaluated (replaying one set of
+planning draws at every step) are marked in their row.
 """
 
 from __future__ import annotations
