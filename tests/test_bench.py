@@ -106,7 +106,7 @@ def test_the_report_tabulates_and_draws_every_complete_run(campaign, capsys):
 def test_the_report_marks_finals_evaluated_with_replayed_draws(campaign, tmp_path):
     out = tmp_path / "copy"
     shutil.copytree(campaign, out)
-    for agent in ("cem_dae", "sac"):  # as 0.5.0 wrote them: evaluation.json without its version
+    for agent in ("cem_dae", "sac", "pets"):  # as 0.5.0 wrote them: evaluation.json without its version
         folder = out / "Pendulum-v1" / agent / "seed0"
         evaluation = json.loads((folder / "evaluation.json").read_text())
         assert evaluation.pop("regmpc") == regmpc.__version__
@@ -114,11 +114,16 @@ def test_the_report_marks_finals_evaluated_with_replayed_draws(campaign, tmp_pat
         settings = json.loads((folder / "settings.json").read_text())
         settings["versions"]["regmpc"] = "0.5.0"
         (folder / "settings.json").write_text(json.dumps(settings))
+    resumed = out / "Pendulum-v1" / "pets" / "seed0" / "result.json"  # started under 0.5.0, finished under this version
+    outcome = json.loads(resumed.read_text())
+    outcome["resumed"] = [{"episodes": 1, "versions": {"regmpc": regmpc.__version__}}]
+    resumed.write_text(json.dumps(outcome))
     assert main(["bench", "report", str(out)]) == 0
     table = (out / "report.md").read_text()
     rows = {line.split(" | ")[1]: line for line in table.splitlines() if line.startswith("| Pendulum")}
     assert "(replayed draws: 1 of 1)" in rows["cem_dae"]
     assert "replayed" not in rows["sac"] + rows["adam"]  # SAC's deterministic actions draw nothing; adam ran as now
+    assert "replayed" not in rows["pets"]
     assert "'replayed draws': finals evaluated by regmpc 0.5.0 or earlier" in table
 
 

@@ -9,7 +9,7 @@ import torch
 
 from regmpc import RegularizedMPC
 from regmpc.app.cli import main
-from tests.helpers import TINY_AGENT, short_pendulum, small_planner
+from tests.helpers import TINY_AGENT, short_pendulum, small_planner, tiny_networks
 
 
 # ----------------------------------------------------------------------------- 3: interrupted buffer saves
@@ -129,6 +129,16 @@ def test_a_dae_agent_loads_to_plan_without_its_regulariser(tmp_path):
     assert plain.predict(np.zeros(3, dtype=np.float32), deterministic=True)[0].shape == (1,)
     with pytest.raises(ValueError, match=r"do not fit the settings given to load \(dynamics_kwargs\)"):
         RegularizedMPC.load(tmp_path / "agent.zip", dynamics_kwargs=dict(hidden_sizes=[8]))
+    narrow = RegularizedMPC("Pendulum-v1", **{**TINY_AGENT, **tiny_networks([8])}, seed=3)
+    narrow.save(tmp_path / "narrow.zip")
+    with zipfile.ZipFile(tmp_path / "narrow.zip") as source, zipfile.ZipFile(tmp_path / "agent.zip") as target:
+        entries = {name: target.read(name) for name in target.namelist()}
+        entries["policy.pth"] = source.read("policy.pth")  # another agent's networks under this one's settings
+    with zipfile.ZipFile(tmp_path / "mismatched.zip", "w") as archive:
+        for name, content in entries.items():
+            archive.writestr(name, content)
+    with pytest.raises(ValueError, match="do not fit the settings saved with them"):
+        RegularizedMPC.load(tmp_path / "mismatched.zip")
 
 
 # ----------------------------------------------------------------------------- 3: SIGKILL while saving

@@ -204,6 +204,8 @@ def read_agent(
     try:
         agent.policy.load_state_dict(policy_weights)
     except RuntimeError as error:
+        if not overrides:
+            raise ValueError(f"The networks saved in {path} do not fit the settings saved with them. {error}") from error
         raise ValueError(
             f"The networks saved in {path} do not fit the settings given to load ({', '.join(sorted(overrides))}): "
             "those may change how the agent plans (planner, horizon, reg_weight, regularizer='none', ...) but not the "
