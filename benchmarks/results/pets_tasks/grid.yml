@@ -5,7 +5,7 @@
 # 4 hours on one core, longer than a working session here, whose checkpoints (gitignored) do not
 # outlive it; 40 episodes take about 40 minutes on an AMX CPU (bfloat16 planning). On an AVX2-only one
 # (float32), two runs side by side, Adam took 23-40 minutes, Adam + DAE 41-47 on Reacher and 69-80 on Pusher,
-# CEM 36-54 and CEM + DAE 72-103 on Reacher, CEM 34-38 and CEM + DAE 88 on Pusher,
+# CEM 36-54 and CEM + DAE 72-103 on Reacher, CEM 34-38 and CEM + DAE 78-88 on Pusher,
 # CEM 55-70 and CEM + DAE 148 on Cartpole.
 # About 12 hours on 2 AMX cores in all, seed by seed.
 #
