@@ -16,7 +16,7 @@ from torch import nn
 from regmpc.models.base import Dynamics, History, StatelessStep, StepFn, TransitionSource
 from regmpc.models.frozen import FLOAT32, FrozenMLP, PlanningCache, Precision
 from regmpc.models.mlp import PAPER_HIDDEN_SIZES, SWISH, BatchedMLP
-from regmpc.models.normalizer import Normalizer
+from regmpc.models.normalizer import MIN_INPUT_STD, Normalizer
 from regmpc.models.propagation import check_propagation, particle_step, soft_clamp
 from regmpc.models.training import member_indices, run_epochs, split_validation
 
@@ -60,7 +60,7 @@ class ProbabilisticDynamics(Dynamics):
         self.learn_reward = learn_reward
         self.out_dim = obs_dim + int(learn_reward)
         self.net = BatchedMLP(obs_dim + act_dim, 2 * self.out_dim, hidden_sizes, ensemble_size, activation)
-        self.input_normalizer = Normalizer(obs_dim + act_dim)
+        self.input_normalizer = Normalizer(obs_dim + act_dim, MIN_INPUT_STD)
         self.target_normalizer = Normalizer(self.out_dim)
         self.max_logvar = nn.Parameter(torch.full((1, 1, self.out_dim), 0.5))
         self.min_logvar = nn.Parameter(torch.full((1, 1, self.out_dim), -10.0))

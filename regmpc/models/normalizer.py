@@ -5,6 +5,13 @@ from __future__ import annotations
 import torch
 from torch import nn
 
+# What a model's inputs (the dynamics model's, the regulariser's) count as constant. Dividing by a
+# spread this small turns any later move into thousands of sigmas: Pusher's object, grazed by the arm
+# in seed 1's random episode (spread 3e-6 m), then pushed centimetres, sent the one-episode model's
+# one-step error to 1e5-1e10 for every planner. Targets keep ``Normalizer``'s default: a small spread
+# there only scales the model's output down, so it is modelled.
+MIN_INPUT_STD = 1e-4
+
 
 class Normalizer(nn.Module):
     """Standardises the last dimension: ``(x - mean) / std``.
@@ -17,7 +24,8 @@ class Normalizer(nn.Module):
     episodes, back in and diverged to inf within a few steps.
 
     :param dim: number of features.
-    :param min_std: the spread below which a feature counts as constant.
+    :param min_std: the spread below which a feature counts as constant, in the feature's units
+        (``MIN_INPUT_STD`` for inputs).
     """
 
     mean: torch.Tensor
@@ -29,7 +37,8 @@ class Normalizer(nn.Module):
         self.min_std = min_std
         self.register_buffer("mean", torch.zeros(dim))
         self.register_buffer("std", torch.ones(dim))
-        # Derived from std, so not saved; files from before 0.5 (std 1 for constants) keep their behaviour.
+        # Derived from std, so not saved: a loaded file divides as it was fitted, whatever min_std was then
+        # (0 marks a constant; files from before 0.5 stored 1, which divides the same).
         self.register_buffer("divisor", torch.ones(dim), persistent=False)
         self.register_load_state_dict_post_hook(lambda module, _keys: module.refresh_divisor())
 
@@ -45,7 +54,7 @@ class Normalizer(nn.Module):
     @torch.no_grad()
     def refresh_divisor(self) -> None:
         """Recompute what :meth:`normalize` divides by after ``std`` changed (a fit, a load)."""
-        self.divisor.copy_(torch.where(self.std < self.min_std, torch.ones_like(self.std), self.std))
+        self.divisor.copy_(torch.where(self.std == 0, torch.ones_like(self.std), self.std))
 
     def normalize(self, x: torch.Tensor) -> torch.Tensor:
         return (x - self.mean) / self.divisor

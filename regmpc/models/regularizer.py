@@ -9,7 +9,7 @@ import torch
 from torch import nn
 
 from regmpc.models.frozen import FLOAT32, Precision
-from regmpc.models.normalizer import Normalizer
+from regmpc.models.normalizer import MIN_INPUT_STD, Normalizer
 
 
 class WindowRegularizer(nn.Module):
@@ -30,7 +30,7 @@ class WindowRegularizer(nn.Module):
             raise ValueError(f"The regulariser window must be at least 1 step, got {window}.")
         self.obs_dim, self.act_dim, self.window = obs_dim, act_dim, window
         self.pair_dim = obs_dim + act_dim
-        self.normalizer = Normalizer(self.pair_dim)
+        self.normalizer = Normalizer(self.pair_dim, MIN_INPUT_STD)
 
     @property
     def window_dim(self) -> int:
