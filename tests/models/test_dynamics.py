@@ -131,3 +131,18 @@ def test_a_feature_the_data_never_changed_stays_fixed_in_imagination():
                 state, _ = step(state, torch.zeros(2, 1))
             assert (state[:, 2] == 0.9).all()
     assert (predicted[:, 0, 2] == 0.9).all()
+
+
+def test_an_input_the_data_barely_moved_does_not_blow_up_the_prediction_when_it_moves():
+    # Pusher's object grazed in a random episode (spread 3e-6 m), then pushed a centimetre: divided by
+    # its spread, that input is thousands of sigmas and the one-episode model's error reached 1e5-1e10.
+    torch.manual_seed(0)
+    obs, act, next_obs = _nonlinear_system(400)
+    grazed = 0.45 + 3e-6 * torch.randn(400, 1)
+    model = ProbabilisticDynamics(3, 1, hidden_sizes=(32, 32))
+    model.fit(torch.cat([obs, grazed], 1), act, torch.cat([next_obs, grazed], 1), epochs=20, batch_size=64)
+    start = torch.cat([obs[:50], torch.full((50, 1), 0.45)], 1)
+    with torch.no_grad():
+        at_data, _ = model(start, act[:50])
+        pushed, _ = model(start + torch.tensor([0.0, 0.0, 0.01]), act[:50])
+    assert (pushed[:, :2] - at_data[:, :2]).abs().max() < 0.1
