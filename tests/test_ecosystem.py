@@ -12,6 +12,7 @@ from stable_baselines3.common.noise import NormalActionNoise
 from regmpc import RegularizedMPC
 from regmpc.app.cli import main
 from regmpc.app.zoo import shipped_config, with_shipped_config, zoo_algorithms
+from regmpc.version import __version__
 from tests.helpers import small_planner, tiny_networks
 
 TINY = dict(horizon=6, planner_kwargs=small_planner("cem", 32, 4, 3), model_epochs=3, batch_size=32, **tiny_networks([32]))
@@ -73,7 +74,7 @@ def test_a_missing_extra_is_one_line_naming_it(monkeypatch, capsys):
 def test_version_and_zoo_help_name_everything(capsys):
     with pytest.raises(SystemExit):
         main(["--version"])
-    assert "regmpc 0.5.1" in capsys.readouterr().out
+    assert capsys.readouterr().out.strip() == f"regmpc {__version__}"
     with pytest.raises(SystemExit):
         main(["zoo", "--help"])
     help_text = " ".join(capsys.readouterr().out.split())
