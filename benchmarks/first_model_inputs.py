@@ -9,33 +9,23 @@ Each agent is built as ``regmpc bench run`` builds it (the grid's settings, the 
 trained for two episodes, so the first is the same random episode as the bench run's and the second
 is planned on the model (and regulariser) fitted to it. ``--min-input-std 1e-6`` is 0.5.1's
 threshold: Pusher's seed 1 grazes the object in its random episode (spread 3e-6 m), which 0.5.1
-standardised by that spread. Prints, per agent, the inputs whose spread in the random episode lies
-between 1e-6 and 1e-4, and the second episode's return, the model's one-step error on it, and the
-imagined return and planning gain of its executed plans (``episode_history``'s fields).
+standardised by that spread (``benchmarks/random_episode_spreads.py`` lists such inputs). Prints, per
+agent, the second episode's return, the model's one-step error on it, and the imagined return and
+planning gain of its executed plans (``episode_history``'s fields).
 """
 
 from __future__ import annotations
 
 import argparse
 import time
-from typing import Any
 
 import gymnasium as gym
-import numpy as np
 import torch
 
 import regmpc.models.dynamics
 import regmpc.models.regularizer
 from regmpc.app.bench_grid import load_grid
 from regmpc.app.bench_run import make_agent, select_runs
-
-
-def small_spread_inputs(agent: Any) -> list[int]:
-    """Model inputs (observation, then action, indices) whose spread in the random episode lies in [1e-6, 1e-4)."""
-    data = agent.replay_buffer.transitions()
-    episode = torch.cat([data["observations"], data["actions"]], dim=-1)[: int(agent.episode_history[0]["ep_length"])]
-    spread = episode.std(0, unbiased=False).numpy()
-    return np.flatnonzero((spread >= 1e-6) & (spread < 1e-4)).tolist()
 
 
 def main() -> None:
@@ -62,7 +52,7 @@ def main() -> None:
         first, second = agent.episode_history[:2]
         print(
             f"{spec.agent} seed {spec.seed} (MIN_INPUT_STD {threshold:g}): random episode {first['ep_return']:.1f}, "
-            f"inputs with spread in [1e-6, 1e-4) {small_spread_inputs(agent)}; episode 2 return {second['ep_return']:.1f}, "
+            f"episode 2 return {second['ep_return']:.1f}, "
             f"model_error_1 {second['model_error_1']:.3g}, imagined {second['imagined_return']:.1f}, "
             f"planning_gain {second['planning_gain']:.1f} ({time.perf_counter() - started:.0f} s)",
             flush=True,

@@ -4,9 +4,10 @@
 
 Episode ``reset(seed=s)`` with ``action_space.seed(s)`` and uniform random actions is the random
 episode a bench run of seed ``s`` starts with (Pusher's returns agree with the campaign's to 1e-4).
-Prints, per task over the seeds, the largest spread below 1e-6 (what the model counts as constant
-under every threshold), the smallest one above it, and the inputs with a spread in [1e-6, 1e-4),
-which 0.5.1 standardised and 0.5.2 leaves unscaled (``MIN_INPUT_STD``).
+Prints, per task over the seeds, the largest spread below ``MIN_STD`` (1e-6: what the model counts
+as constant under either threshold), the smallest one above it, and by seed the inputs (index:
+spread) between ``MIN_STD`` and ``MIN_INPUT_STD`` (1e-4), which 0.5.1 standardised and 0.5.2 leaves
+unscaled.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import gymnasium as gym
 import numpy as np
 
 import regmpc  # noqa: F401  (registers the environments)
+from regmpc.models.normalizer import MIN_INPUT_STD, MIN_STD
 
 TASKS = ["HalfCheetah-v5", "regmpc/AntGear30-v5", "regmpc/CartpoleSwingup-v0", "regmpc/Reacher7DoF-v0", "regmpc/Pusher7DoF-v0"]
 
@@ -42,10 +44,13 @@ def main() -> None:
     for task in args.tasks:
         env = gym.make(task)
         spreads = {seed: random_episode_inputs(env, seed).std(0) for seed in args.seeds}
-        constant = max(float(s[s < 1e-6].max(initial=0.0)) for s in spreads.values())
-        other = min(float(s[s >= 1e-6].min(initial=np.inf)) for s in spreads.values())
-        band = {seed: np.flatnonzero((s >= 1e-6) & (s < 1e-4)).tolist() for seed, s in spreads.items()}
-        print(f"{task}: largest constant spread {constant:.1e}, smallest other {other:.1e}, in [1e-6, 1e-4) by seed {band}")
+        constant = max(float(s[s < MIN_STD].max(initial=0.0)) for s in spreads.values())
+        other = min(float(s[s >= MIN_STD].min(initial=np.inf)) for s in spreads.values())
+        band = {
+            seed: {int(i): float(f"{s[i]:.2g}") for i in np.flatnonzero((s >= MIN_STD) & (s < MIN_INPUT_STD))}
+            for seed, s in spreads.items()
+        }
+        print(f"{task}: largest constant spread {constant:.1e}, smallest other {other:.1e}, between thresholds {band}")
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ from torch import nn
 # one-step error to 1e5-1e10 for every planner. Targets keep ``Normalizer``'s default: a small spread
 # there only scales the model's output down, so it is modelled.
 MIN_INPUT_STD = 1e-4
+MIN_STD = 1e-6  # what every other feature (a model's targets) counts as constant below; 0.5.1's for inputs too
 
 
 class Normalizer(nn.Module):
@@ -32,7 +33,7 @@ class Normalizer(nn.Module):
     std: torch.Tensor
     divisor: torch.Tensor
 
-    def __init__(self, dim: int, min_std: float = 1e-6) -> None:
+    def __init__(self, dim: int, min_std: float = MIN_STD) -> None:
         super().__init__()
         self.min_std = min_std
         self.register_buffer("mean", torch.zeros(dim))

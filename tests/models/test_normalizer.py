@@ -2,7 +2,7 @@ import torch
 
 from regmpc.models import DenoisingAutoencoder
 from regmpc.models.dynamics import ProbabilisticDynamics
-from regmpc.models.normalizer import MIN_INPUT_STD, Normalizer
+from regmpc.models.normalizer import MIN_INPUT_STD, MIN_STD, Normalizer
 
 
 def test_constant_features_are_left_unscaled_and_denormalize_to_their_mean():
@@ -62,4 +62,4 @@ def test_the_dynamics_model_and_the_regularizer_standardise_their_inputs_with_th
     model = ProbabilisticDynamics(3, 2, hidden_sizes=(8,))
     regularizer = DenoisingAutoencoder(3, 2, hidden_sizes=(8,))
     assert model.input_normalizer.min_std == MIN_INPUT_STD == regularizer.normalizer.min_std
-    assert model.target_normalizer.min_std < MIN_INPUT_STD
+    assert model.target_normalizer.min_std == MIN_STD < MIN_INPUT_STD
