@@ -4,10 +4,11 @@ how much nearer the goal it ended (issue 11).
 A bench run's returns do not say whether the arm pushed: resting the fingertip on the object pays
 about as well as a short push (BENCHMARKS.md, "No Pusher agent pushes the object"). The replay
 buffer holds every observation, so this reads the object's position (observation 17-19) at each
-episode's first and last step. The buffer is a run's ``checkpoint/replay_buffer.npz`` (written after
-each episode while the run goes on; the runner removes the checkpoint when the run completes).
+episode's first and last step. The buffer is a complete run's ``replay_buffer.npz`` (kept since
+regmpc 0.5.4; gitignored) or, while a run goes on, its ``checkpoint/replay_buffer.npz`` (the runner
+removes the checkpoint when the run completes, so for earlier runs only a copy taken then remains).
 
-    python benchmarks/pusher_object_motion.py RUN/checkpoint/replay_buffer.npz [--json OUT.json]
+    python benchmarks/pusher_object_motion.py RUN/replay_buffer.npz [--json OUT.json]
 """
 
 from __future__ import annotations
@@ -53,7 +54,7 @@ def object_motion(observations: np.ndarray, rewards: np.ndarray) -> list[dict[st
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("buffer", type=pathlib.Path, help="a run's checkpoint/replay_buffer.npz")
+    parser.add_argument("buffer", type=pathlib.Path, help="a run's replay_buffer.npz (or checkpoint/replay_buffer.npz)")
     parser.add_argument("--json", type=pathlib.Path, help="also write the rows here")
     args = parser.parse_args()
     with np.load(args.buffer, allow_pickle=False) as data:

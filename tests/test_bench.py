@@ -48,6 +48,8 @@ def test_the_smoke_grid_gives_every_agent_kind_a_complete_result_folder(campaign
     kept = RegularizedMPC.load(folder / "agent.zip")  # the final agent, evaluated again to the same return
     again = evaluate(kept, gym.make("Pendulum-v1", max_episode_steps=50), 1, seed=evaluation["seed"], progress=False)
     assert again == pytest.approx(evaluation["returns"])
+    kept.load_replay_buffer(folder / "replay_buffer.npz")  # and every transition it trained on
+    assert kept.replay_buffer.size() == 150
     assert not (campaign / "Pendulum-v1" / "sac" / "seed0" / "agent.zip").exists()  # an SB3 zip would hold pickles
 
 

@@ -7,7 +7,9 @@ A run's folder holds ``settings.json`` (the run, its settings, versions and mach
 whole run split into planning, model fitting, regulariser fitting, environment steps and the
 rest) and, written last, ``result.json``: a folder with it is complete. A RegularizedMPC-family
 run also keeps its final agent, ``agent.zip`` (plain data; gitignored, as every zip), for
-``regmpc evaluate`` to evaluate again.
+``regmpc evaluate`` to evaluate again, and its final replay buffer, ``replay_buffer.npz`` (every
+transition it trained on, no pickle; gitignored), for questions the returns do not answer, such as
+whether a Pusher arm pushed the object (benchmarks/pusher_object_motion.py).
 """
 
 from __future__ import annotations
@@ -44,6 +46,7 @@ from regmpc.models.frozen import resolve_planning_dtype
 
 RESULT = "result.json"
 AGENT = "agent.zip"  # the final agent of a RegularizedMPC-family run
+REPLAY_BUFFER = "replay_buffer.npz"  # and the transitions it trained on
 
 
 class TimedEnv(gym.Wrapper):
@@ -207,6 +210,7 @@ def execute(spec: RunSpec, out: pathlib.Path, threads: int, checkpoint_every_s: 
     env.close()
     if is_resumable(agent):
         agent.save(folder / AGENT)
+        agent.save_replay_buffer(folder / REPLAY_BUFFER)
     started = time.perf_counter()
     evaluation = evaluate(
         agent, gym.make(spec.task, **spec.env_kwargs), spec.eval_episodes, seed=10_000 + spec.seed, progress=False
