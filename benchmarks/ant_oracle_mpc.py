@@ -19,7 +19,6 @@ which is what is printed, includes it.
 from __future__ import annotations
 
 import argparse
-import time
 from typing import Any
 
 import gymnasium as gym
@@ -27,12 +26,10 @@ import mujoco
 import numpy as np
 import torch
 from mujoco import rollout
-from oracle_mpc import STATE_SPEC, oracle_parser, run_and_write, shifted
+from oracle_mpc import STATE_SPEC, oracle_parser, play, run_and_write
 
 import regmpc  # noqa: F401  (registers the environments)
-from regmpc.app.bench_run import write_json
 from regmpc.common.rewards import ANT_CONTROL_COST, ANT_HEALTHY_Z
-from regmpc.planning import CEMPlanner
 
 X, Z = 1, 3  # positions of qpos[0] and qpos[2] in that state vector (time comes first)
 
@@ -67,65 +64,34 @@ class SimulatorObjective:
         return torch.as_tensor(returns, dtype=torch.float32)[None], {}
 
 
-def summary(args: argparse.Namespace, rows: list[dict[str, Any]], seconds: float) -> dict[str, Any]:
-    total = float(sum(row["reward"] for row in rows))
-    return {
-        "settings": vars(args) | {"json": str(args.json) if args.json else None},
-        "steps": len(rows),
-        "return": total,
-        "return_per_step": total / len(rows),
-        "mean_x_velocity": float(np.mean([row["x_velocity"] for row in rows])),
-        "final_torso_z": rows[-1]["torso_z"],
-        "seconds": seconds,
-        "mujoco": mujoco.__version__,
-        "rows": rows,
-    }
-
-
 def run(args: argparse.Namespace) -> dict[str, Any]:
     """Play ``args.steps`` steps with MPC on the simulator objective; the result (and, every 10 steps,
     the result so far) is written to ``args.json``."""
     env = gym.make("regmpc/AntGear30-v5", include_cfrc_ext_in_observation=False)
-    objective = SimulatorObjective(env, threads=args.threads)
-    planner = CEMPlanner(population_size=args.population, n_elites=args.elites, iterations=args.iterations)
-    generator = torch.Generator().manual_seed(args.seed)
-    low, high = -torch.ones(8), torch.ones(8)
-    plan = torch.zeros(1, args.horizon, 8)
-    rows: list[dict[str, Any]] = []
-    start = time.perf_counter()
     obs, _ = env.reset(seed=args.seed)
-    for step in range(args.steps):
-        plan, info = planner.plan(objective, plan, low, high, generator=generator)
-        imagined = float(info["iteration_best"][-1, 0])
-        planned_from = obs
-        obs, reward, terminated, _, step_info = env.step(plan[0, 0].numpy())
-        torso_z = float(env.unwrapped.data.qpos[2])  # type: ignore[attr-defined]
-        rows.append(
-            {
-                "step": step + 1,
-                "reward": float(reward),
-                "x_velocity": float(step_info["x_velocity"]),
-                "torso_z": torso_z,
-                "imagined_return": imagined,
-            }
-        )
+
+    def record(planned_from: np.ndarray, obs: np.ndarray, info: dict[str, Any], plan: torch.Tensor) -> dict[str, Any]:
+        row: dict[str, Any] = {"x_velocity": float(info["x_velocity"]), "torso_z": float(env.unwrapped.data.qpos[2])}  # type: ignore[attr-defined]
         if args.record_plans:  # what benchmarks/ant_planner_probe.py --plans asks a learned model about
-            rows[-1] |= {"obs": planned_from.tolist(), "plan": plan[0].tolist()}
-        if (step + 1) % 10 == 0 or terminated:
-            result = summary(args, rows, time.perf_counter() - start)
-            recent = rows[-10:]
-            print(
-                f"step {step + 1}: return so far {result['return']:.1f} ({result['return_per_step']:.2f} a step), "
-                f"last 10 steps x velocity {np.mean([row['x_velocity'] for row in recent]):.2f} m/s, torso z {torso_z:.2f} m, "
-                f"planned {imagined:.1f} over {args.horizon} steps ({result['seconds']:.0f} s)",
-                flush=True,
-            )
-            if args.json is not None:
-                write_json(args.json, result)
-        if terminated:
-            break
-        plan = shifted(plan)
-    return summary(args, rows, time.perf_counter() - start)
+            row |= {"obs": planned_from.tolist(), "plan": plan[0].tolist()}
+        return row
+
+    def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
+        return {
+            "return_per_step": float(sum(row["reward"] for row in rows)) / len(rows),
+            "mean_x_velocity": float(np.mean([row["x_velocity"] for row in rows])),
+            "final_torso_z": rows[-1]["torso_z"],
+        }
+
+    def progress(rows: list[dict[str, Any]]) -> str:
+        recent_velocity = np.mean([row["x_velocity"] for row in rows[-10:]])
+        return (
+            f" ({summarise(rows)['return_per_step']:.2f} a step), "
+            f"last 10 steps x velocity {recent_velocity:.2f} m/s, torso z {rows[-1]['torso_z']:.2f} m"
+        )
+
+    objective = SimulatorObjective(env, threads=args.threads)
+    return play(args, env, obs, objective, torch.ones(8), record, summarise, progress)
 
 
 def main() -> None:

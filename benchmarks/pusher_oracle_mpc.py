@@ -21,7 +21,6 @@ default task.
 from __future__ import annotations
 
 import argparse
-import time
 from typing import Any
 
 import gymnasium as gym
@@ -29,13 +28,11 @@ import mujoco
 import numpy as np
 import torch
 from mujoco import rollout
-from oracle_mpc import STATE_SPEC, oracle_parser, run_and_write, shifted
+from oracle_mpc import STATE_SPEC, oracle_parser, play, run_and_write
 from regmpc_envs import asset_path
 from regmpc_envs.pets_tasks import PUSHER_GOAL, Pusher7DoFEnv
 
 import regmpc  # noqa: F401  (registers the environments)
-from regmpc.app.bench_run import write_json
-from regmpc.planning import CEMPlanner
 
 TIP_AND_OBJECT = slice(14, 20)  # where the observation holds the fingertip's and the object's positions
 
@@ -94,65 +91,36 @@ class SimulatorObjective:
         return rewards.sum(-1).float()[None], {}
 
 
-def summary(args: argparse.Namespace, rows: list[dict[str, Any]], seconds: float) -> dict[str, Any]:
-    total = float(sum(row["reward"] for row in rows))
-    return {
-        "settings": vars(args) | {"json": str(args.json) if args.json else None},
-        "steps": len(rows),
-        "return": total,
-        "object_moved_m": rows[-1]["object_moved_m"],
-        "final_object_goal_l1_m": rows[-1]["object_goal_l1_m"],
-        "seconds": seconds,
-        "mujoco": mujoco.__version__,
-        "rows": rows,
-    }
-
-
 def run(args: argparse.Namespace) -> dict[str, Any]:
     """Play one episode (150 steps, or ``args.steps``) with MPC on the simulator objective; the result
     (and, every 10 steps, the result so far) is written to ``args.json``."""
     env = gym.make(args.task)
-    objective = SimulatorObjective(env, threads=args.threads)
-    planner = CEMPlanner(population_size=args.population, n_elites=args.elites, iterations=args.iterations)
-    generator = torch.Generator().manual_seed(args.seed)
-    bound = torch.as_tensor(env.action_space.high, dtype=torch.float32)  # type: ignore[attr-defined]
-    plan = torch.zeros(1, args.horizon, len(bound))
-    goal = np.asarray(PUSHER_GOAL)
-    rows: list[dict[str, Any]] = []
-    start = time.perf_counter()
     obs, _ = env.reset(seed=args.seed)
-    object_start = obs[17:20].copy()
-    for step in range(args.steps):
-        plan, info = planner.plan(objective, plan, -bound, bound, generator=generator)
-        imagined = float(info["iteration_best"][-1, 0])
-        obs, reward, _, truncated, _ = env.step(plan[0, 0].numpy())
+    object_start, goal = obs[17:20].copy(), np.asarray(PUSHER_GOAL)
+
+    def record(planned_from: np.ndarray, obs: np.ndarray, info: dict[str, Any], plan: torch.Tensor) -> dict[str, Any]:
         tip, obj = obs[14:17], obs[17:20]
-        rows.append(
-            {
-                "step": step + 1,
-                "reward": float(reward),
-                "imagined_return": imagined,
-                "tip_object_l1_m": float(np.abs(obj - tip).sum()),
-                "object_goal_l1_m": float(np.abs(obj - goal).sum()),
-                "object_moved_m": float(np.linalg.norm(obj[:2] - object_start[:2])),
-                "tip_minus_object_m": (tip - obj).tolist(),
-                "object_contacts": object_contacts(env),
-            }
+        return {
+            "tip_object_l1_m": float(np.abs(obj - tip).sum()),
+            "object_goal_l1_m": float(np.abs(obj - goal).sum()),
+            "object_moved_m": float(np.linalg.norm(obj[:2] - object_start[:2])),
+            "tip_minus_object_m": (tip - obj).tolist(),
+            "object_contacts": object_contacts(env),
+        }
+
+    def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
+        return {"object_moved_m": rows[-1]["object_moved_m"], "final_object_goal_l1_m": rows[-1]["object_goal_l1_m"]}
+
+    def progress(rows: list[dict[str, Any]]) -> str:
+        last = rows[-1]
+        return (
+            f", tip-object {last['tip_object_l1_m']:.3f} m, object-goal {last['object_goal_l1_m']:.3f} m, "
+            f"object moved {last['object_moved_m']:.3f} m"
         )
-        if (step + 1) % 10 == 0 or truncated:
-            result = summary(args, rows, time.perf_counter() - start)
-            print(
-                f"step {step + 1}: return so far {result['return']:.1f}, tip-object {rows[-1]['tip_object_l1_m']:.3f} m, "
-                f"object-goal {rows[-1]['object_goal_l1_m']:.3f} m, object moved {rows[-1]['object_moved_m']:.3f} m, "
-                f"planned {imagined:.1f} over {args.horizon} steps ({result['seconds']:.0f} s)",
-                flush=True,
-            )
-            if args.json is not None:
-                write_json(args.json, result)
-        if truncated:
-            break
-        plan = shifted(plan)
-    return summary(args, rows, time.perf_counter() - start)
+
+    objective = SimulatorObjective(env, threads=args.threads)
+    bound = torch.as_tensor(env.action_space.high, dtype=torch.float32)  # type: ignore[attr-defined]
+    return play(args, env, obs, objective, bound, record, summarise, progress)
 
 
 def main() -> None:
