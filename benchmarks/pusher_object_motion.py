@@ -52,6 +52,19 @@ def object_motion(observations: np.ndarray, rewards: np.ndarray) -> list[dict[st
     return rows
 
 
+def summary(rows: list[dict[str, Any]], first: int = 11) -> dict[str, Any]:
+    """Episodes that moved the object over 1 cm; from episode ``first`` on (after the grid's random and
+    early episodes, as BENCHMARKS.md's tables split them), the mean distance moved and the mean L1
+    distance by which the object ended nearer the goal than it started."""
+    later = [row for row in rows if row["episode"] >= first]
+    summary = {"episodes": len(rows), "moved_over_1cm": sum(row["object_moved_m"] > 0.01 for row in rows)}
+    if later:
+        summary[f"mean_moved_m_from_episode_{first}"] = float(np.mean([row["object_moved_m"] for row in later]))
+        nearer = [row["object_goal_l1_start_m"] - row["object_goal_l1_end_m"] for row in later]
+        summary[f"mean_nearer_goal_l1_m_from_episode_{first}"] = float(np.mean(nearer))
+    return summary
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("buffer", type=pathlib.Path, help="a run's replay_buffer.npz (or checkpoint/replay_buffer.npz)")
@@ -69,12 +82,10 @@ def main() -> None:
             f"object-goal {row['object_goal_l1_start_m']:.3f} -> {row['object_goal_l1_end_m']:.3f} m, "
             f"tip within {row['closest_tip_object_l1_m']:.3f} m"
         )
-    pushed = [row for row in rows if row["object_moved_m"] > 0.01]
-    print(f"{len(pushed)} of {len(rows)} episodes moved the object more than 1 cm")
+    totals = summary(rows)
+    print(json.dumps(totals, indent=1))
     if args.json is not None:
-        write_json(args.json, {"buffer": str(args.buffer), "episodes": rows})
-    else:
-        print(json.dumps({"episodes": len(rows), "pushed_over_1cm": len(pushed)}))
+        write_json(args.json, {"buffer": str(args.buffer), "summary": totals, "episodes": rows})
 
 
 if __name__ == "__main__":
