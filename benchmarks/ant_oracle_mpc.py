@@ -83,11 +83,11 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
             "final_torso_z": rows[-1]["torso_z"],
         }
 
-    def progress(rows: list[dict[str, Any]]) -> str:
-        recent_velocity = np.mean([row["x_velocity"] for row in rows[-10:]])
+    def progress(so_far: dict[str, Any]) -> str:
+        recent_velocity = np.mean([row["x_velocity"] for row in so_far["rows"][-10:]])
         return (
-            f" ({summarise(rows)['return_per_step']:.2f} a step), "
-            f"last 10 steps x velocity {recent_velocity:.2f} m/s, torso z {rows[-1]['torso_z']:.2f} m"
+            f" ({so_far['return_per_step']:.2f} a step), "
+            f"last 10 steps x velocity {recent_velocity:.2f} m/s, torso z {so_far['final_torso_z']:.2f} m"
         )
 
     objective = SimulatorObjective(env, threads=args.threads)

@@ -54,7 +54,7 @@ def play(
     bound: torch.Tensor,
     record: Callable[[np.ndarray, np.ndarray, dict[str, Any], torch.Tensor], dict[str, Any]],
     summarise: Callable[[list[dict[str, Any]]], dict[str, Any]],
-    progress: Callable[[list[dict[str, Any]]], str],
+    progress: Callable[[dict[str, Any]], str],
 ) -> dict[str, Any]:
     """Play up to ``args.steps`` steps from ``obs`` (the observation ``env`` was just reset to): plan
     with CEM on ``objective``, execute the plan's first action, warm-start the next plan with the rest.
@@ -65,7 +65,7 @@ def play(
         stepped to, the step's info, the (1, H, action_dim) plan); the row also has its step, reward
         and imagined return (the plan's return on ``objective``).
     :param summarise: the script's entries of the result, from the rows so far.
-    :param progress: the middle of the printed line, from the rows so far.
+    :param progress: the middle of the printed line, from the result so far.
     :return: the settings, steps, return, seconds, MuJoCo version and rows, with ``summarise``'s entries.
     """
     planner = CEMPlanner(population_size=args.population, n_elites=args.elites, iterations=args.iterations)
@@ -94,7 +94,7 @@ def play(
         if (step + 1) % 10 == 0 or terminated or truncated:
             so_far = result()
             print(
-                f"step {step + 1}: return so far {so_far['return']:.1f}{progress(rows)}, "
+                f"step {step + 1}: return so far {so_far['return']:.1f}{progress(so_far)}, "
                 f"planned {imagined:.1f} over {args.horizon} steps ({so_far['seconds']:.0f} s)",
                 flush=True,
             )

@@ -57,12 +57,12 @@ def summary(rows: list[dict[str, Any]], first: int = 11) -> dict[str, Any]:
     early episodes, as BENCHMARKS.md's tables split them), the mean distance moved and the mean L1
     distance by which the object ended nearer the goal than it started."""
     later = [row for row in rows if row["episode"] >= first]
-    summary = {"episodes": len(rows), "moved_over_1cm": sum(row["object_moved_m"] > 0.01 for row in rows)}
+    totals = {"episodes": len(rows), "moved_over_1cm": sum(row["object_moved_m"] > 0.01 for row in rows)}
     if later:
-        summary[f"mean_moved_m_from_episode_{first}"] = float(np.mean([row["object_moved_m"] for row in later]))
+        totals[f"mean_moved_m_from_episode_{first}"] = float(np.mean([row["object_moved_m"] for row in later]))
         nearer = [row["object_goal_l1_start_m"] - row["object_goal_l1_end_m"] for row in later]
-        summary[f"mean_nearer_goal_l1_m_from_episode_{first}"] = float(np.mean(nearer))
-    return summary
+        totals[f"mean_nearer_goal_l1_m_from_episode_{first}"] = float(np.mean(nearer))
+    return totals
 
 
 def main() -> None:

@@ -111,8 +111,8 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
     def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         return {"object_moved_m": rows[-1]["object_moved_m"], "final_object_goal_l1_m": rows[-1]["object_goal_l1_m"]}
 
-    def progress(rows: list[dict[str, Any]]) -> str:
-        last = rows[-1]
+    def progress(so_far: dict[str, Any]) -> str:
+        last = so_far["rows"][-1]
         return (
             f", tip-object {last['tip_object_l1_m']:.3f} m, object-goal {last['object_goal_l1_m']:.3f} m, "
             f"object moved {last['object_moved_m']:.3f} m"
