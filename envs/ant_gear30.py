@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 from gymnasium.envs.mujoco.ant_v5 import AntEnv
 from regmpc_envs import asset_path
+from regmpc_envs.actions import checked_action
 
 GEAR = 30.0
 
@@ -27,9 +28,4 @@ class AntGear30Env(AntEnv):
     def step(self, action: np.ndarray):  # type: ignore[override]
         """Ant-v5's step, after rejecting non-finite actions (MuJoCo would turn them into a NaN state)
         and clipping to [-1, 1] (the motors' control range)."""
-        command = np.asarray(action, dtype=np.float64)
-        if not np.isfinite(command).all():
-            raise ValueError(
-                f"regmpc/AntGear30-v5 got a non-finite action {command.tolist()}; actions are finite, in [-1, 1]."
-            )
-        return super().step(np.clip(command, -1.0, 1.0))
+        return super().step(checked_action("regmpc/AntGear30-v5", action, self.action_space))

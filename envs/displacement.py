@@ -16,6 +16,7 @@ import numpy as np
 import torch
 from gymnasium import spaces
 from gymnasium.envs.mujoco.half_cheetah_v5 import HalfCheetahEnv
+from regmpc_envs.actions import checked_action
 
 
 class HalfCheetahDisplacementEnv(HalfCheetahEnv):
@@ -26,6 +27,12 @@ class HalfCheetahDisplacementEnv(HalfCheetahEnv):
         super().__init__(**kwargs)
         size = self.observation_space.shape[0] + 1  # type: ignore[index]
         self.observation_space = spaces.Box(-np.inf, np.inf, (size,), np.float64)
+
+    def step(self, action: np.ndarray):  # type: ignore[override]
+        """HalfCheetah-v5's step, after rejecting non-finite actions and clipping to [-1, 1]."""
+        return super().step(
+            checked_action("regmpc/HalfCheetahDisplacement-v5", action, self.action_space, keep_float_dtype=True)
+        )
 
     def do_simulation(self, ctrl: Any, n_frames: int) -> None:
         before = float(self.data.qpos[0])

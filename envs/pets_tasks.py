@@ -19,6 +19,7 @@ import torch
 from gymnasium import spaces
 from gymnasium.envs.mujoco.mujoco_env import MujocoEnv
 from regmpc_envs import asset_path
+from regmpc_envs.actions import checked_action
 from regmpc_envs.kinematics import site_position_fn
 
 POLE_LENGTH = 0.6
@@ -51,15 +52,7 @@ class PETSTaskEnv(MujocoEnv):
         raise NotImplementedError
 
     def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:  # type: ignore[override]
-        bounds = self.action_space
-        assert isinstance(bounds, spaces.Box)
-        command = np.asarray(action, dtype=np.float64).reshape(bounds.shape)
-        if not np.isfinite(command).all():
-            raise ValueError(
-                f"{self.env_id} got a non-finite action {command.tolist()}; actions are finite, in "
-                f"[{bounds.low.min()}, {bounds.high.max()}]."
-            )
-        command = np.clip(command, bounds.low, bounds.high)
+        command = checked_action(self.env_id, action, self.action_space)
         obs = self._get_obs()
         self.do_simulation(command, self.frame_skip)
         next_obs = self._get_obs()

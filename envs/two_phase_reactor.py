@@ -20,6 +20,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 from gymnasium import spaces
+from regmpc_envs.actions import checked_action
 from regmpc_envs.reactor_plant import (
     BASE_STATE,
     FEED1_COMPOSITION,
@@ -177,12 +178,7 @@ class TwoPhaseReactorEnv(gym.Env):
                 f"TwoPhaseReactor-v0 shut down at {self._history[-1][0][4]:.0f} kPa (limit {SHUTDOWN_PRESSURE:.0f}): "
                 "the episode has terminated; call reset() before stepping again."
             )
-        command = np.asarray(action, dtype=np.float64).reshape(3)
-        if not np.isfinite(command).all():
-            raise ValueError(
-                f"TwoPhaseReactor-v0 got a non-finite action {command.tolist()}; valve commands are % in [0, 100]."
-            )
-        command = np.clip(command, 0.0, 100.0)
+        command = checked_action("TwoPhaseReactor-v0", action, self.action_space, "valve commands in %")
         sampled = vapour_composition(self._state)  # reported at the next sample: one sample of dead time
         self._state = integrate(self._state, command[None], self.scenario.parameters(self._time))
         self._time += SAMPLE_TIME

@@ -193,7 +193,7 @@ def test_a_failing_run_is_retried_once_reported_and_listed_as_missing(tmp_path, 
     assert "1 run(s) failed twice: Pendulum-v1/broken/seed0" in said.err
     assert "attempt 1 of 2" in said.out and "attempt 2 of 2" in said.out
     failure = json.loads((out / "failures" / "Pendulum-v1__broken__seed0.json").read_text())
-    assert len(failure["errors"]) == 2 and "horizon must be at least 1" in failure["errors"][1]
+    assert len(failure["errors"]) == 2 and "horizon must be an integer in [1, 1000]" in failure["errors"][1]
     assert len(results(out)) == 6  # the others ran
     assert main(["bench", "report", str(out)]) == 0
     table = (out / "report.md").read_text()

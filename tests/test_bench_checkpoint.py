@@ -79,8 +79,10 @@ def test_a_checkpoint_that_does_not_load_is_not_resumed(tmp_path, stop_after_fir
     stop_after_first_checkpoint.undo()
     (tmp_path / spec.run_id / "checkpoint" / "agent.zip").write_bytes(b"not a zip")
     result = execute(spec, tmp_path, threads=1, checkpoint_every_s=0.0)
-    assert "its checkpoint does not load" in capsys.readouterr().out
+    assert "does not validate" in capsys.readouterr().out
     assert "resumed" not in result and result["episodes"] == 3
+    (kept,) = (tmp_path / "damaged").iterdir()  # moved aside, not deleted
+    assert (kept / "agent.zip").read_bytes() == b"not a zip"
 
 
 def test_a_save_stopped_between_its_two_moves_resumes_from_the_previous_checkpoint(tmp_path, stop_after_first_checkpoint):
@@ -93,3 +95,52 @@ def test_a_save_stopped_between_its_two_moves_resumes_from_the_previous_checkpoi
     result = execute(spec, tmp_path, threads=1, checkpoint_every_s=0.0)
     assert [entry["episodes"] for entry in result["resumed"]] == [1] and result["episodes"] == 3
     assert not any(folder.glob("checkpoint*"))
+
+
+def progress_without(key):
+    def damage(checkpoint):
+        progress = json.loads((checkpoint / "progress.json").read_text())
+        del progress[key]
+        (checkpoint / "progress.json").write_text(json.dumps(progress))
+
+    return damage
+
+
+def module_in_settings(checkpoint):
+    import zipfile
+
+    with zipfile.ZipFile(checkpoint / "agent.zip") as archive:
+        contents = {name: archive.read(name) for name in archive.namelist()}
+    data = json.loads(contents["data"])
+    data["settings"]["policy"] = "this:Zen-v0"  # Gymnasium would import the module `this`
+    contents["data"] = json.dumps(data).encode()
+    with zipfile.ZipFile(checkpoint / "agent.zip", "w") as archive:
+        for name, content in contents.items():
+            archive.writestr(name, content)
+
+
+@pytest.mark.parametrize(
+    "damage",
+    [
+        lambda checkpoint: (checkpoint / "progress.json").write_text("[1, 2]"),
+        progress_without("timing"),
+        lambda checkpoint: (checkpoint / "replay_buffer.npz").write_bytes(b""),
+        module_in_settings,
+    ],
+    ids=["progress-a-list", "progress-without-timing", "empty-buffer", "module-in-settings"],
+)
+def test_a_damaged_checkpoint_is_moved_aside_once_and_the_run_redone(tmp_path, stop_after_first_checkpoint, capsys, damage):
+    import sys
+
+    spec = smoke_run("adam")
+    with pytest.raises(Stopped):
+        execute(spec, tmp_path, threads=1, checkpoint_every_s=0.0)
+    stop_after_first_checkpoint.undo()
+    damage(tmp_path / spec.run_id / "checkpoint")
+    imported_before = "this" in sys.modules
+    result = execute(spec, tmp_path, threads=1, checkpoint_every_s=0.0)
+    assert "does not validate" in capsys.readouterr().out
+    (kept,) = (tmp_path / "damaged").iterdir()  # the damaged checkpoint, whole
+    assert sorted(path.name for path in kept.iterdir()) == ["agent.zip", "progress.json", "replay_buffer.npz"]
+    assert "resumed" not in result and result["episodes"] == 3
+    assert ("this" in sys.modules) == imported_before  # nothing named in the file was imported

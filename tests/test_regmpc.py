@@ -246,7 +246,7 @@ def test_load_in_a_fresh_process(tmp_path):
 def test_bad_files_fail_clearly(tmp_path):
     not_zip = tmp_path / "notes.zip"
     not_zip.write_text("hello")
-    with pytest.raises(ValueError, match="not a RegularizedMPC archive"):
+    with pytest.raises(ValueError, match="not a saved RegularizedMPC agent: not a readable zip"):
         RegularizedMPC.load(not_zip)
     with pytest.raises(FileNotFoundError, match="No saved RegularizedMPC"):
         RegularizedMPC.load(tmp_path / "missing.zip")

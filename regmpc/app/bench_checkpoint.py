@@ -29,6 +29,7 @@ from typing import Any
 
 from stable_baselines3.common.callbacks import BaseCallback
 
+from regmpc.app.bench_files import move_aside, read_progress
 from regmpc.app.bench_grid import RunSpec, changed_fields
 from regmpc.common.archive import atomic_destination
 
@@ -94,10 +95,6 @@ def checkpoint_folder(run_folder: pathlib.Path) -> pathlib.Path | None:
     return None
 
 
-def read_progress(checkpoint: pathlib.Path) -> dict[str, Any]:
-    return json.loads((checkpoint / "progress.json").read_text())
-
-
 def load_checkpointed_agent(cls: Any, checkpoint: pathlib.Path) -> Any:
     """The checkpoint's agent with its replay buffer, without an environment (no pickle is read)."""
     agent = cls.load(checkpoint / "agent.zip")
@@ -120,24 +117,26 @@ def remove_checkpoints(run_folder: pathlib.Path) -> None:
         shutil.rmtree(run_folder / f"{CHECKPOINT}{suffix}", ignore_errors=True)
 
 
-def resume(folder: pathlib.Path, spec: RunSpec) -> tuple[Any, dict[str, Any]] | None:
+def resume(out: pathlib.Path, spec: RunSpec) -> tuple[Any, dict[str, Any]] | None:
     """The agent (without an environment) and bookkeeping of the run folder's checkpoint, if it has
     one of this run's configuration that loads (its monitor.csv then cut back to the checkpoint's
-    episodes); else None, and the run starts again."""
+    episodes); else None, and the run starts again. A checkpoint that does not load is moved aside
+    (see :func:`regmpc.app.bench_files.move_aside`), not deleted and not retried."""
     from regmpc.app.zoo import zoo_algorithms
 
+    folder = out / spec.run_id
     checkpoint = checkpoint_folder(folder)
     if checkpoint is None:
         return None
     try:
-        progress = read_progress(checkpoint)
-        if changed_fields(progress.get("run", {}), spec):
+        progress = read_progress(checkpoint / "progress.json")
+        if changed_fields(progress["run"], spec):
             print(f"  {spec.run_id}: its checkpoint has other settings than the grid gives; the run starts again", flush=True)
             return None
         agent = load_checkpointed_agent(zoo_algorithms()[spec.algo][0], checkpoint)
         keep_monitor_rows(folder / "monitor.csv", len(progress["returns"]))
-    except (OSError, ValueError, KeyError) as error:
-        print(f"  {spec.run_id}: its checkpoint does not load ({error!r}); the run starts again", flush=True)
+    except (OSError, ValueError) as error:  # SavedFileError among them
+        move_aside(out, checkpoint, " ".join(str(error).split()))
         return None
     for part in agent.seconds_spent:
         agent.seconds_spent[part] = progress["timing"].get(f"{part}_s", 0.0)

@@ -23,8 +23,14 @@ from __future__ import annotations
 
 import json
 import pathlib
+import re
 from dataclasses import dataclass, field
 from typing import Any
+
+import yaml
+
+from regmpc.common.archive import SavedFileError
+from regmpc.common.checks import is_integer
 
 SB3_ALGORITHMS = ("sac", "td3", "ddpg")
 GRID_KEYS = {"seeds", "eval_episodes", "tasks", "agents"}
@@ -65,9 +71,36 @@ def _check_keys(where: str, entry: Any, accepted: set[str]) -> dict[str, Any]:
 
 
 def _seeds(where: str, value: Any) -> list[int]:
-    if not isinstance(value, list) or not value or not all(isinstance(seed, int) for seed in value):
-        raise ValueError(f"{where} must be a non-empty list of integers, got {value!r}.")
+    if not isinstance(value, list) or not value or not all(is_integer(seed) and 0 <= seed < 2**32 for seed in value):
+        raise ValueError(f"{where} must be a non-empty list of integers in [0, 2**32), got {value!r:.200}.")
+    if len(set(value)) != len(value):
+        raise ValueError(f"{where} name a seed twice ({value!r:.200}): each seed is one run folder.")
     return value
+
+
+NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.+-]*")
+TASK = re.compile(rf"(?:{NAME.pattern}/)?{NAME.pattern}")
+
+
+def _name(where: str, value: Any, pattern: re.Pattern[str], accepted: str) -> str:
+    """A name that becomes a folder of a run's path: no separators, no "..", no module prefix."""
+    if not isinstance(value, str) or len(value) > 100 or not pattern.fullmatch(value):
+        raise ValueError(f"{where} {value!r:.100} is not a name the grid takes: {accepted}.")
+    return value
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """YAML's safe loader, refusing a mapping that gives one key twice (YAML keeps the last silently)."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+        own = [key for key, _ in node.value if key.tag != "tag:yaml.org,2002:merge"]  # a merged key may be overridden
+        keys = [self.construct_object(key, deep=deep) for key in own]
+        repeated = sorted({str(key) for key in keys if keys.count(key) > 1})
+        if repeated:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"{', '.join(map(repr, repeated))} given twice in one mapping", node.start_mark
+            )
+        return super().construct_mapping(node, deep=deep)
 
 
 def _positive(where: str, value: Any) -> int:
@@ -102,48 +135,57 @@ def load_grid(path: str | pathlib.Path) -> list[RunSpec]:
     """Every run of the grid at ``path``, seed by seed (every agent's first seed before any second
     one, so a campaign stopped early has each agent at least once), then task by task, agent by agent.
 
-    :raises ValueError: the file is missing, not YAML, or a key or value is not one the grid takes.
+    :raises FileNotFoundError: no file at ``path``.
+    :raises SavedFileError: not YAML, a key given twice, or a key or value that is not one the grid
+        takes (an agent or task name that is not a plain name, a seed that is not a non-negative
+        integer or is given twice).
     """
-    import yaml
-
     path = pathlib.Path(path)
     if not path.is_file():
-        raise ValueError(f"No grid file {path}.")
+        raise FileNotFoundError(f"No grid file {path}.")
     try:
-        grid = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as error:
-        raise ValueError(f"{path} is not valid YAML: {' '.join(str(error).split())}") from error
-    grid = _check_keys(str(path), grid, GRID_KEYS)
+        grid = yaml.load(path.read_text(), Loader=_UniqueKeyLoader)
+    except (yaml.YAMLError, UnicodeDecodeError, RecursionError) as error:
+        raise SavedFileError(path, f"not valid YAML: {' '.join(str(error).split())}") from None
+    try:
+        return _runs(grid)
+    except ValueError as error:
+        raise SavedFileError(path, str(error)) from None
+
+
+def _runs(grid: Any) -> list[RunSpec]:
+    grid = _check_keys("the grid", grid, GRID_KEYS)
     for key in ("seeds", "tasks", "agents"):
         if key not in grid:
-            raise ValueError(f"{path} needs a '{key}' entry (it has {', '.join(grid) or 'nothing'}).")
-    seeds = _seeds(f"{path}: seeds", grid["seeds"])
-    eval_episodes = _positive(f"{path}: eval_episodes", grid.get("eval_episodes", 5))
-    tasks, agents = _mapping(f"{path}: tasks", grid["tasks"]), _mapping(f"{path}: agents", grid["agents"])
+            raise ValueError(f"the grid needs a '{key}' entry (it has {', '.join(grid) or 'nothing'}).")
+    seeds = _seeds("seeds", grid["seeds"])
+    eval_episodes = _positive("eval_episodes", grid.get("eval_episodes", 5))
+    tasks, agents = _mapping("tasks", grid["tasks"]), _mapping("agents", grid["agents"])
     algorithms = known_algorithms()
     runs = []
+    for name in agents:
+        _name("agent", name, NAME, "letters, digits and _ . + - (starting with a letter or digit)")
     for task, task_entry in tasks.items():
-        task_entry = _check_keys(f"{path}: task {task}", task_entry or {}, TASK_KEYS)
+        _name("task", task, TASK, "a registered environment id such as HalfCheetah-v5 or regmpc/AntGear30-v5")
+        task_entry = _check_keys(f"task {task}", task_entry or {}, TASK_KEYS)
         for name, agent in agents.items():
-            agent = _check_keys(f"{path}: agent {name}", agent, AGENT_KEYS)
+            agent = _check_keys(f"agent {name}", agent, AGENT_KEYS)
             if agent.get("algo") not in algorithms:
-                raise ValueError(
-                    f"{path}: agent {name} needs an algo, one of {', '.join(algorithms)}; got {agent.get('algo')!r}."
-                )
+                raise ValueError(f"agent {name} needs an algo, one of {', '.join(algorithms)}; got {agent.get('algo')!r}.")
             if task not in agent.get("tasks", [task]):
                 continue
             budget = agent.get("timesteps", task_entry.get("timesteps"))
-            timesteps = _positive(f"{path}: timesteps of {name} on {task}", budget)
+            timesteps = _positive(f"timesteps of {name} on {task}", budget)
             shipped = agent.get("shipped_config", True)
             if not isinstance(shipped, bool):
-                raise ValueError(f"{path}: shipped_config of {name} must be true or false, got {shipped!r}.")
+                raise ValueError(f"shipped_config of {name} must be true or false, got {shipped!r}.")
             settings = {
                 **(config_settings(agent["algo"], task) if shipped else {}),
-                **_mapping(f"{path}: settings of {name}", agent.get("settings", {})),
+                **_mapping(f"settings of {name}", agent.get("settings", {})),
             }
-            env_kwargs = _mapping(f"{path}: env_kwargs of {task}", task_entry.get("env_kwargs", {}))
-            for seed in _seeds(f"{path}: seeds of {name}", agent.get("seeds", seeds)):
-                episodes = _positive(f"{path}: eval_episodes of {name}", agent.get("eval_episodes", eval_episodes))
+            env_kwargs = _mapping(f"env_kwargs of {task}", task_entry.get("env_kwargs", {}))
+            for seed in _seeds(f"seeds of {name}", agent.get("seeds", seeds)):
+                episodes = _positive(f"eval_episodes of {name}", agent.get("eval_episodes", eval_episodes))
                 runs.append(RunSpec(task, name, agent["algo"], seed, timesteps, episodes, settings, env_kwargs))
     return sorted(runs, key=lambda run: [seeds.index(run.seed) if run.seed in seeds else len(seeds), run.seed])
 

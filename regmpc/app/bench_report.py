@@ -11,7 +11,6 @@ planning draws at every step) are marked in their row.
 
 from __future__ import annotations
 
-import json
 import pathlib
 import re
 from collections.abc import Sequence
@@ -19,9 +18,10 @@ from typing import Any
 
 import numpy as np
 
+from regmpc.app.bench_files import read_json_file, read_result
 from regmpc.app.bench_grid import RunSpec, changed_fields, configuration, load_grid
 from regmpc.app.bench_run import RESULT
-from regmpc.common.archive import atomic_destination
+from regmpc.common.archive import SavedFileError, atomic_destination
 
 BOOTSTRAP_REPS = 2000
 EARLIER = " (earlier settings)"
@@ -51,6 +51,32 @@ def evaluated_with_replayed_draws(settings: dict[str, Any], outcome: dict[str, A
     return release(version) <= REPLAYED_UP_TO
 
 
+def _read_run(out: pathlib.Path, folder: pathlib.Path) -> tuple[dict[str, Any], dict[str, Any]]:
+    """One complete run's entry of :func:`read_runs`, and its settings.json.
+
+    :raises SavedFileError: one of its files is damaged (naming it)."""
+    settings, evaluation = (read_json_file(folder / name) for name in ("settings.json", "evaluation.json"))
+    outcome, timing = read_result(folder / RESULT), read_json_file(folder / "timing.json")
+    for name, value, keys in (
+        ("settings.json", settings, ("task", "agent", "algo", "seed", "timesteps", "versions")),
+        ("evaluation.json", evaluation, ("returns",)),
+    ):
+        if not isinstance(value, dict) or any(key not in value for key in keys):
+            raise SavedFileError(folder / name, f"it lacks one of {', '.join(keys)}.")
+    run = {
+        "seed": settings["seed"],
+        "train": outcome["train_returns"],
+        "finished": outcome.get("finished", ""),
+        "eval": evaluation["returns"],
+        "replayed_draws": evaluated_with_replayed_draws(settings, outcome, evaluation),
+        "timing": timing,
+        "timesteps": settings["timesteps"],
+        "record": settings,
+        "path": f"{out}/{folder.relative_to(out)}",
+    }
+    return run, settings
+
+
 def read_runs(out: pathlib.Path, grid: Sequence[RunSpec] = ()) -> dict[tuple[str, str], list[dict[str, Any]]]:
     """Complete runs in ``out`` grouped by (task, agent): each its settings, training returns,
     evaluation returns and timing. A run whose recorded settings differ from what ``grid`` gives
@@ -60,20 +86,11 @@ def read_runs(out: pathlib.Path, grid: Sequence[RunSpec] = ()) -> dict[tuple[str
     groups: dict[tuple[str, str], list[dict[str, Any]]] = {}
     for result in sorted(out.glob(f"*/*/seed*/{RESULT}")):
         folder = result.parent
-        settings = json.loads((folder / "settings.json").read_text())
-        outcome = json.loads(result.read_text())
-        evaluation = json.loads((folder / "evaluation.json").read_text())
-        run = {
-            "seed": settings["seed"],
-            "train": outcome["train_returns"],
-            "finished": outcome.get("finished", ""),
-            "eval": evaluation["returns"],
-            "replayed_draws": evaluated_with_replayed_draws(settings, outcome, evaluation),
-            "timing": json.loads((folder / "timing.json").read_text()),
-            "timesteps": settings["timesteps"],
-            "record": settings,
-            "path": f"{out}/{folder.relative_to(out)}",
-        }
+        try:
+            run, settings = _read_run(out, folder)
+        except SavedFileError as error:
+            print(f"skipped a damaged run: {' '.join(str(error).split())} (`regmpc bench run` redoes it)", flush=True)
+            continue
         spec = specs.get((settings["task"], settings["agent"], settings["seed"]))
         agent = settings["agent"] + (EARLIER if spec is not None and changed_fields(settings, spec) else "")
         groups.setdefault((settings["task"], agent), []).append(run)

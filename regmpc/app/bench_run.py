@@ -39,8 +39,9 @@ from regmpc.app.bench_checkpoint import (
     resume,
     resume_seed,
 )
+from regmpc.app.bench_files import move_aside, read_result, run_lock
 from regmpc.app.bench_grid import RunSpec, changed_fields, load_grid, run_record
-from regmpc.common.archive import atomic_destination
+from regmpc.common.archive import SavedFileError, atomic_destination
 from regmpc.common.cpu import cpuinfo_field
 from regmpc.models.frozen import resolve_planning_dtype
 
@@ -95,7 +96,26 @@ def write_json(path: pathlib.Path, value: Any) -> None:
 
 
 def is_complete(out: pathlib.Path, spec: RunSpec) -> bool:
-    return (out / spec.run_id / RESULT).is_file()
+    """Whether the run's folder holds its result; one that does not validate is moved aside (and the run redone)."""
+    path = out / spec.run_id / RESULT
+    if not path.is_file():
+        return False
+    try:
+        read_result(path, spec.run_id)
+    except SavedFileError as error:
+        move_aside(out, path, error.problem)
+        return False
+    return True
+
+
+def run_folder(out: pathlib.Path, spec: RunSpec) -> pathlib.Path:
+    """``out / spec.run_id``, refused if it would lie outside ``out`` (a symbolic link inside it)."""
+    folder = out / spec.run_id
+    if not folder.resolve().is_relative_to(out.resolve()):
+        raise ValueError(
+            f"{folder} leads outside the campaign folder {out} (to {folder.resolve()}); nothing is written there."
+        )
+    return folder
 
 
 def changed_since_run(out: pathlib.Path, spec: RunSpec) -> list[str]:
@@ -157,8 +177,8 @@ def execute(spec: RunSpec, out: pathlib.Path, threads: int, checkpoint_every_s: 
     from regmpc.version import __version__
 
     torch.set_num_threads(threads)
-    folder = out / spec.run_id
-    resumed = resume(folder, spec)
+    folder = run_folder(out, spec)
+    resumed = resume(out, spec)
     if resumed is None:
         if folder.exists():
             shutil.rmtree(folder)  # what an interrupted attempt left
@@ -259,17 +279,27 @@ def machine(threads: int) -> dict[str, Any]:
 
 def execute_with_retry(spec: RunSpec, out: pathlib.Path, threads: int) -> dict[str, Any]:
     """:func:`execute`, once more if it raises; a second failure is returned (and kept in
-    ``<out>/failures/``), not raised, so one broken run never stops a campaign."""
-    errors = []
-    for attempt in (1, 2):
-        try:
-            return {"status": "done", **execute(spec, out, threads)}
-        except Exception:
-            errors.append(traceback.format_exc())
-            print(f"  {spec.run_id} failed (attempt {attempt} of 2): {errors[-1].strip().splitlines()[-1]}", flush=True)
-    failure = {"run_id": spec.run_id, "status": "failed", "errors": errors}
-    write_json(out / "failures" / f"{spec.run_id.replace('/', '__')}.json", failure)
-    return failure
+    ``<out>/failures/``), not raised, so one broken run never stops a campaign. The run's lock is
+    held throughout: a run another process holds is left to it (status "busy"), and one it
+    completed meanwhile is not run again."""
+    with run_lock(out, spec.run_id) as holder:
+        if holder is not None:
+            print(f"  {spec.run_id} is being run by {holder} on the same folder; left to it", flush=True)
+            return {"run_id": spec.run_id, "status": "busy", "holder": holder}
+        failure_file = out / "failures" / f"{spec.run_id.replace('/', '__')}.json"
+        failure_file.unlink(missing_ok=True)  # this call retries it
+        if is_complete(out, spec):
+            return {"status": "done", **read_result(out / spec.run_id / RESULT, spec.run_id)}
+        errors = []
+        for attempt in (1, 2):
+            try:
+                return {"status": "done", **execute(spec, out, threads)}
+            except Exception:
+                errors.append(traceback.format_exc())
+                print(f"  {spec.run_id} failed (attempt {attempt} of 2): {errors[-1].strip().splitlines()[-1]}", flush=True)
+        failure = {"run_id": spec.run_id, "status": "failed", "errors": errors}
+        write_json(failure_file, failure)
+        return failure
 
 
 def run_campaign(
@@ -308,7 +338,6 @@ def run_campaign(
                 "(see its settings.json): kept and not rerun; delete its folder to rerun it.",
                 flush=True,
             )
-    shutil.rmtree(out / "failures", ignore_errors=True)  # this call retries them
     if workers == 1 and address is None:
         return [
             _announce(index, len(pending), execute_with_retry(spec, out, cpus_per_run)) for index, spec in enumerate(pending)
@@ -343,7 +372,11 @@ def select_runs(
 
 
 def _announce(index: int, total: int, status: dict[str, Any]) -> dict[str, Any]:
-    said = f"final evaluation {status['eval_mean']:.1f}" if status["status"] == "done" else "FAILED twice (see failures/)"
+    said = {
+        "done": lambda: f"final evaluation {status['eval_mean']:.1f}",
+        "busy": lambda: f"left to {status['holder']}",
+        "failed": lambda: "FAILED twice (see failures/)",
+    }[status["status"]]()
     print(f"[{index + 1}/{total}] {status['run_id']}: {said}", flush=True)
     return status
 

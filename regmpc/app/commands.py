@@ -8,7 +8,6 @@ import contextlib
 import json
 import pathlib
 import tempfile
-import zipfile
 from typing import Any
 
 import gymnasium as gym
@@ -40,16 +39,13 @@ def saved_algorithm(path: str | pathlib.Path) -> str:
 
     :raises FileNotFoundError, ValueError: not a file, or not a Stable-Baselines3 archive.
     """
+    from regmpc.common.archive import SavedFileError, open_zip, read_json_entry
+
     path = pathlib.Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"No saved agent at {path}.")
-    try:
-        with zipfile.ZipFile(path) as archive:
-            data = json.loads(archive.read("data"))
-    except (zipfile.BadZipFile, KeyError, json.JSONDecodeError, UnicodeDecodeError) as error:
-        raise ValueError(f"{path} is not a saved agent (not a Stable-Baselines3 zip archive).") from error
+    with open_zip(path, "saved agent") as archive:
+        data = read_json_entry(archive, "data", path)
     if not isinstance(data, dict):
-        raise ValueError(f"{path} is not a saved agent: its 'data' entry is a JSON {type(data).__name__}, not an object.")
+        raise SavedFileError(path, f"not a saved agent: its 'data' entry is a JSON {type(data).__name__}, not an object.")
     if data.get("algorithm") in ("RegularizedMPC", "PETS"):
         return {"RegularizedMPC": "regmpc", "PETS": "pets"}[data["algorithm"]]
     policy_class = data.get("policy_class")
@@ -169,7 +165,7 @@ def command_bench(args: argparse.Namespace) -> None:
     statuses = run_campaign(
         args.grid, args.out, args.workers, args.address, args.cpus_per_run, args.agents, args.seeds, args.tasks
     )
-    failed = [status["run_id"] for status in statuses if status["status"] != "done"]
+    failed = [status["run_id"] for status in statuses if status["status"] == "failed"]
     if failed:
         raise ValueError(f"{len(failed)} run(s) failed twice: {', '.join(failed)}; the errors are in {args.out}/failures/.")
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import pathlib
 from typing import Any
 
@@ -75,7 +74,12 @@ def _per_observation_panel(axis: Any, history: list[dict[str, Any]], episodes: n
 
 
 def episode_history(source: str | pathlib.Path, trusted: bool = False) -> list[dict[str, Any]]:
-    """The per-episode rows of a run: a saved RegularizedMPC (.zip) or a ``regmpc bench`` run folder."""
+    """The per-episode rows of a run: a saved RegularizedMPC (.zip) or a ``regmpc bench`` run folder.
+
+    :raises SavedFileError: the file that holds them is damaged."""
+    from regmpc.app.bench_files import read_json_file
+    from regmpc.common.archive import SavedFileError
+
     source = pathlib.Path(source)
     if source.is_dir():
         path = source / "episode_history.json"
@@ -83,7 +87,10 @@ def episode_history(source: str | pathlib.Path, trusted: bool = False) -> list[d
             raise ValueError(
                 f"{source} has no episode_history.json (a regmpc bench run folder of a RegularizedMPC agent has one)."
             )
-        return json.loads(path.read_text())
+        history = read_json_file(path)
+        if not (isinstance(history, list) and all(isinstance(row, dict) and "episode" in row for row in history)):
+            raise SavedFileError(path, "it is not a list of episode rows (each with its 'episode').")
+        return history
     from regmpc.regmpc import RegularizedMPC
 
     return RegularizedMPC.load(source, trusted=trusted).episode_history

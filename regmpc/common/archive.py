@@ -10,6 +10,7 @@ import os
 import pathlib
 import tempfile
 import zipfile
+import zlib
 from collections.abc import Callable, Iterator
 from typing import Any
 
@@ -33,45 +34,79 @@ def existing_archive(path: str | pathlib.Path) -> pathlib.Path:
     return candidate if candidate.exists() else resolve_zip_path(path)
 
 
-def check_agent_archive(path: str | pathlib.Path, algorithm: str) -> None:
-    """Raise a clear error unless ``path`` is an intact archive saved by ``algorithm``.
+class SavedFileError(ValueError):
+    """A saved file (an agent archive, a replay buffer, a checkpoint, a run's result, a grid) that
+    cannot be loaded: ``str(error)`` names the file and says what is wrong with it.
+
+    :param path: the file.
+    :param problem: what is wrong, as the end of a sentence that starts with the file's name.
+    """
+
+    def __init__(self, path: str | pathlib.Path, problem: str) -> None:
+        super().__init__(f"{path}: {problem}")
+        self.path, self.problem = pathlib.Path(path), problem
+
+
+# What a saved agent's entries may hold at most, checked from the zip's directory before an entry is
+# read: its settings and progress are a few kilobytes (a 1 000-episode history about 1 MB).
+MAX_DATA_BYTES = 16 * 2**20
+
+
+def read_json_entry(archive: zipfile.ZipFile, name: str, path: pathlib.Path, max_bytes: int = MAX_DATA_BYTES) -> Any:
+    """Entry ``name`` of ``archive`` (the file at ``path``) parsed as JSON, read once and only after
+    its size in the zip's directory is found within ``max_bytes``.
+
+    :raises SavedFileError: no such entry, too large, damaged, or not JSON.
+    """
+    try:
+        info = archive.getinfo(name)
+    except KeyError:
+        raise SavedFileError(path, f"it has no {name!r} entry (truncated, or a zip of something else).") from None
+    if info.file_size > max_bytes:
+        raise SavedFileError(path, f"its {name!r} entry would expand to {info.file_size} bytes; at most {max_bytes} are read.")
+    try:
+        return json.loads(archive.read(info))
+    except (zipfile.BadZipFile, EOFError, OSError, zlib.error, NotImplementedError) as error:
+        raise SavedFileError(path, f"its {name!r} entry is damaged ({error}).") from None
+    except (ValueError, RecursionError):  # JSONDecodeError, UnicodeDecodeError, nesting too deep
+        raise SavedFileError(path, f"its {name!r} entry is not JSON.") from None
+
+
+def open_zip(path: pathlib.Path, what: str) -> zipfile.ZipFile:
+    """:raises FileNotFoundError: nothing at ``path``; :raises SavedFileError: not a readable zip."""
+    if not path.is_file():
+        raise FileNotFoundError(f"No {what} at {path}.")
+    try:
+        return zipfile.ZipFile(path)
+    except (zipfile.BadZipFile, OSError, EOFError, ValueError) as error:
+        raise SavedFileError(path, f"not a {what}: not a readable zip file (truncated, or another format: {error}).") from None
+
+
+def read_agent_data(path: str | pathlib.Path, algorithm: str) -> tuple[pathlib.Path, dict[str, Any]]:
+    """The archive at ``path`` (or ``path.zip``) and its ``data`` entry, checked to be an intact
+    archive saved by ``algorithm``: the one reading of ``data`` that loading makes.
 
     :raises FileNotFoundError: nothing at ``path`` (nor at ``path.zip``).
-    :raises ValueError: not a zip archive, truncated or corrupted, or saved by another algorithm.
+    :raises SavedFileError: not a zip archive, truncated or corrupted, or saved by another algorithm.
     """
     candidate = existing_archive(path)
-    if not candidate.is_file():
-        raise FileNotFoundError(f"No saved {algorithm} agent at {path!s} (nor {candidate!s}).")
-    try:
-        with zipfile.ZipFile(candidate) as archive:
-            broken = archive.testzip()
-            if broken is not None:
-                raise ValueError(f"{candidate} is corrupted (entry {broken!r} fails its checksum); save the agent again.")
-            if "data" not in archive.namelist():
-                raise ValueError(
-                    f"{candidate} is not a {algorithm} archive: it has no 'data' entry "
-                    "(truncated, or a zip of something else)."
-                )
-            if "policy.pth" not in archive.namelist():
-                raise ValueError(f"{candidate} is not a complete {algorithm} archive: it has no 'policy.pth' (the weights).")
-            data = json.loads(archive.read("data"))
-    except zipfile.BadZipFile as error:
-        raise ValueError(
-            f"{candidate} is not a {algorithm} archive: not a readable zip file (truncated, or another format)."
-        ) from error
-    except (json.JSONDecodeError, UnicodeDecodeError) as error:
-        raise ValueError(f"{candidate} is not a {algorithm} archive: its 'data' entry is not JSON.") from error
+    with open_zip(candidate, f"saved {algorithm} agent") as archive:
+        data = read_json_entry(archive, "data", candidate)
+        if "policy.pth" not in archive.namelist():
+            raise SavedFileError(candidate, f"not a complete {algorithm} archive: it has no 'policy.pth' (the weights).")
     if not isinstance(data, dict):
-        raise ValueError(f"{candidate} is not a {algorithm} archive: its 'data' entry is a JSON {type(data).__name__}.")
+        raise SavedFileError(candidate, f"not a {algorithm} archive: its 'data' entry is a JSON {type(data).__name__}.")
     if data.get("algorithm") != algorithm or ARCHIVE_MARKER not in data:
         policy_class = data.get("policy_class")
         saved_by = (
             data.get("algorithm") or (isinstance(policy_class, dict) and policy_class.get("__module__")) or "another algorithm"
         )
-        raise ValueError(
-            f"{candidate} was not saved by {algorithm} (it looks like {saved_by}); "
-            f"load it with the class that saved it, e.g. stable_baselines3.SAC.load for a SAC zip."
+        raise SavedFileError(
+            candidate,
+            f"not saved by {algorithm} (it looks like {saved_by!s:.100}); "
+            "load it with the class that saved it, e.g. stable_baselines3.SAC.load for a SAC zip.",
         )
+    return candidate, data
 
 
 @contextlib.contextmanager
@@ -144,12 +179,38 @@ def box_to_json(space: spaces.Box) -> dict[str, Any]:
     return {"type": "Box", "low": space.low.tolist(), "high": space.high.tolist(), "dtype": str(space.dtype)}
 
 
+BOX_DTYPES = ("float32", "float64")
+MAX_SPACE_SIZE = 100_000
+"""Numbers in a saved observation or action space at most (Ant's observation has 105)."""
+
+
 def box_from_json(data: Any) -> spaces.Box:
-    if not isinstance(data, dict) or data.get("type") != "Box":
-        raise ValueError(f"a space described as {data!r}: only Box spaces are saved")
-    return spaces.Box(
-        np.array(data["low"], dtype=data["dtype"]), np.array(data["high"], dtype=data["dtype"]), dtype=data["dtype"]
-    )
+    """The Box described by :func:`box_to_json`'s output.
+
+    :raises ValueError: anything else: another kind of space, a dtype other than float32/float64,
+        bounds that are not equal-shaped arrays of numbers, or more than ``MAX_SPACE_SIZE`` of them.
+    """
+    if not isinstance(data, dict) or data.get("type") != "Box" or set(data) != {"type", "low", "high", "dtype"}:
+        raise ValueError(f"a space described as {data!s:.200}: only Box spaces ({{type, low, high, dtype}}) are saved")
+    if data["dtype"] not in BOX_DTYPES:
+        raise ValueError(f"a Box of dtype {data['dtype']!s:.50}; saved spaces are {' or '.join(BOX_DTYPES)}")
+    bounds = []
+    for name in ("low", "high"):
+        try:
+            values = np.array(data[name], dtype=data["dtype"])
+        except (TypeError, ValueError, RecursionError):
+            raise ValueError(f"a Box whose {name} is not an array of numbers") from None
+        if values.size == 0 or values.size > MAX_SPACE_SIZE:
+            raise ValueError(f"a Box of {values.size} numbers; saved spaces have 1 to {MAX_SPACE_SIZE}")
+        bounds.append(values)
+    if (
+        bounds[0].shape != bounds[1].shape
+        or np.isnan(bounds[0]).any()
+        or np.isnan(bounds[1]).any()
+        or (bounds[0] > bounds[1]).any()
+    ):
+        raise ValueError("a Box whose low and high differ in shape, hold NaN or have low > high")
+    return spaces.Box(bounds[0], bounds[1], dtype=data["dtype"])
 
 
 def write_archive(
@@ -171,33 +232,50 @@ def write_archive(
     return save_atomically(write, path)
 
 
-def read_archive(
-    path: str | pathlib.Path, trusted: bool = False, replaced: tuple[str, ...] = ()
-) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any]]:
-    """(data, weights by name, unpickled objects by name) of an archive from :func:`write_archive`.
+def read_weights(path: pathlib.Path, max_bytes: int) -> dict[str, torch.Tensor]:
+    """The tensors of the archive's ``policy.pth``, the one entry unpickled (with ``weights_only``,
+    which builds tensors and containers and nothing else), after the zip's directory shows it within
+    ``max_bytes``.
 
-    Weights load with ``weights_only=True``; ``pickled/`` entries are unpickled only when ``trusted``,
-    except those named in ``replaced`` (the caller brings them itself), which are not read at all.
-
-    :raises ValueError: the archive holds pickled entries and ``trusted`` is False (naming them).
+    :raises SavedFileError: too large, damaged, or not a dict of named tensors.
     """
-    with zipfile.ZipFile(existing_archive(path)) as archive:
-        data = json.loads(archive.read("data"))
-        names = archive.namelist()
-        pickled_names = [
-            name for name in names if name.startswith(PICKLED_PREFIX) and name[len(PICKLED_PREFIX) :] not in replaced
-        ]
-        if pickled_names and not trusted:
-            listed = ", ".join(repr(name) for name in pickled_names)
-            raise ValueError(
-                f"{path} holds pickled objects ({listed}): unpickling runs whatever code they contain. "
-                "Load it only if you trust its source: load(path, trusted=True) (regmpc evaluate --trusted), "
-                "or pass the objects yourself: load(path, custom_objects={name: ...})."
+    with open_zip(path, "saved agent") as archive:
+        try:
+            info = archive.getinfo("policy.pth")
+        except KeyError:
+            raise SavedFileError(path, "it has no 'policy.pth' (the weights).") from None
+        if info.file_size > max_bytes:
+            raise SavedFileError(
+                path,
+                f"its 'policy.pth' would expand to {info.file_size} bytes; its settings' networks take {max_bytes}.",
             )
-        weights = {
-            name[: -len(".pth")]: torch.load(io.BytesIO(archive.read(name)), map_location="cpu", weights_only=True)
-            for name in names
-            if name.endswith(".pth") and "/" not in name
-        }
-        objects = {name[len(PICKLED_PREFIX) :]: cloudpickle.loads(archive.read(name)) for name in pickled_names}
-    return data, weights, objects
+        try:
+            weights = torch.load(io.BytesIO(archive.read(info)), map_location="cpu", weights_only=True)
+        except Exception as error:  # torch.load raises many kinds; its advice (weights_only=False) would run code
+            raise SavedFileError(path, f"its 'policy.pth' is not a file of weights ({type(error).__name__}).") from None
+    if not (isinstance(weights, dict) and all(isinstance(k, str) and isinstance(v, torch.Tensor) for k, v in weights.items())):
+        raise SavedFileError(path, "its 'policy.pth' is not a dict of named tensors.")
+    return weights
+
+
+def read_pickled(path: pathlib.Path, names: list[str], trusted: bool) -> dict[str, Any]:
+    """The ``pickled/<name>`` entries ``names`` of an archive from :func:`write_archive`, unpickled:
+    only when ``trusted`` (unpickling runs whatever code they contain).
+
+    :raises SavedFileError: there are such entries and ``trusted`` is False (naming them), or one is missing.
+    """
+    if not names:
+        return {}
+    if not trusted:
+        listed = ", ".join(repr(f"{PICKLED_PREFIX}{name}") for name in names)
+        raise SavedFileError(
+            path,
+            f"it holds pickled objects ({listed}): unpickling runs whatever code they contain. "
+            "Load it only if you trust its source: load(path, trusted=True) (regmpc evaluate --trusted), "
+            "or pass the objects yourself: load(path, custom_objects={name: ...}).",
+        )
+    with open_zip(path, "saved agent") as archive:
+        try:
+            return {name: cloudpickle.loads(archive.read(f"{PICKLED_PREFIX}{name}")) for name in names}
+        except KeyError as error:
+            raise SavedFileError(path, f"it lists a pickled entry it does not hold ({error}).") from None

@@ -7,6 +7,7 @@ import json
 import pathlib
 import warnings
 import zipfile
+import zlib
 from typing import Any
 
 import numpy as np
@@ -15,7 +16,8 @@ from gymnasium import spaces
 from numpy.lib.stride_tricks import sliding_window_view
 from stable_baselines3.common.buffers import ReplayBuffer
 
-from regmpc.common.archive import atomic_destination
+from regmpc.common.archive import SavedFileError, atomic_destination, open_zip
+from regmpc.common.checks import LIMITS, check_integer
 
 BUFFER_FORMAT = "regmpc-replay-buffer-1"
 
@@ -153,28 +155,54 @@ def save_buffer(buffer: EpisodeReplayBuffer, path: str | pathlib.Path) -> pathli
     return destination
 
 
+MAX_META_BYTES = 2**16
+
+
+def _buffer_meta(path: pathlib.Path, meta: Any, n_envs: int) -> tuple[int, int, bool]:
+    """(buffer_size, pos, full) of a saved buffer's ``meta``, checked for this agent's ``n_envs``."""
+    if not isinstance(meta, dict) or set(meta) != {"format", "buffer_size", "n_envs", "pos", "full"}:
+        raise SavedFileError(path, f"its meta entry is not a regmpc replay buffer's ({meta!r:.200}).")
+    if meta["format"] != BUFFER_FORMAT or meta["n_envs"] != n_envs:
+        raise SavedFileError(
+            path,
+            f"it holds a buffer for {meta['n_envs']!r:.20} envs (format {meta['format']!r:.50}); this agent has {n_envs}.",
+        )
+    try:
+        buffer_size = check_integer("buffer_size", meta["buffer_size"])
+        pos = check_integer("pos", meta["pos"], 0, buffer_size)
+    except ValueError as error:
+        raise SavedFileError(path, f"its meta entry is damaged: {error}") from None
+    if not isinstance(meta["full"], bool) or (buffer_size * n_envs > LIMITS["buffer_size"][1]):
+        raise SavedFileError(path, f"its meta entry is damaged (full={meta['full']!r:.20}, {buffer_size} x {n_envs} steps).")
+    return buffer_size, pos, meta["full"]
+
+
 def load_buffer(
     path: str | pathlib.Path, observation_space: spaces.Box, action_space: spaces.Box, n_envs: int, device: Any
 ) -> EpisodeReplayBuffer:
-    """A buffer saved by :func:`save_buffer`, checked against the agent's spaces and env count; reads no pickle.
+    """A buffer saved by :func:`save_buffer`, checked against the agent's spaces and env count; reads
+    no pickle, and reads an array only after the zip's directory shows it no larger than its shape allows.
 
-    :raises ValueError: not such a file, or one for other spaces or another number of envs.
+    :raises FileNotFoundError: nothing at ``path``.
+    :raises SavedFileError: not such a file, a damaged one, or one for other spaces or another number of envs.
     """
     path = pathlib.Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"No replay buffer at {path}.")
+    pickled_hint = (
+        "A pickled buffer (regmpc 0.1, SB3) can run code when loaded: load it only if you trust its source, "
+        "with load_replay_buffer(path, trusted=True)."
+    )
     try:
-        with np.load(path, allow_pickle=False) as data:
-            meta = json.loads(str(data["meta"]))
-            arrays = {name: data[name] for name in _ARRAYS}
-    except (ValueError, KeyError, OSError, zipfile.BadZipFile) as error:
-        raise ValueError(
-            f"{path} is not a replay buffer saved by regmpc 0.2 ({error}). A pickled buffer (regmpc 0.1, SB3) can "
-            "run code when loaded: load it only if you trust its source, with load_replay_buffer(path, trusted=True)."
-        ) from error
-    if meta.get("format") != BUFFER_FORMAT or meta.get("n_envs") != n_envs:
-        raise ValueError(
-            f"{path} holds a buffer for {meta.get('n_envs')} envs (format {meta.get('format')}); this agent has {n_envs}."
+        with open_zip(path, "replay buffer") as archive:
+            sizes = {info.filename: info.file_size for info in archive.infolist()}
+    except SavedFileError as error:
+        raise SavedFileError(path, f"{error.problem} {pickled_hint}") from None
+    if set(sizes) != {f"{name}.npy" for name in ("meta", *_ARRAYS)}:
+        raise SavedFileError(
+            path, f"not a replay buffer saved by regmpc 0.2 or later (it holds {sorted(sizes)!s:.200}). {pickled_hint}"
+        )
+    if sizes["meta.npy"] > MAX_META_BYTES:
+        raise SavedFileError(
+            path, f"its meta entry would expand to {sizes['meta.npy']} bytes; at most {MAX_META_BYTES} are read."
         )
     expected = {
         "observations": observation_space.shape,
@@ -184,15 +212,31 @@ def load_buffer(
         "dones": (),
         "timeouts": (),
     }
-    rows = len(arrays["dones"])
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            buffer_size, pos, full = _buffer_meta(path, json.loads(str(data["meta"])), n_envs)
+            rows = buffer_size if full else pos
+            arrays = {}
+            for name, shape in expected.items():
+                largest = rows * n_envs * int(np.prod(shape)) * 8 + 4096  # float64 values and the .npy header
+                if sizes[f"{name}.npy"] > largest:
+                    raise SavedFileError(
+                        path, f"its {name} would expand to {sizes[f'{name}.npy']} bytes; {rows} rows take {largest}."
+                    )
+                arrays[name] = data[name]
+    except SavedFileError:
+        raise
+    except (ValueError, KeyError, OSError, EOFError, zipfile.BadZipFile, zlib.error, RecursionError) as error:
+        raise SavedFileError(
+            path, f"not a readable replay buffer ({type(error).__name__}: {error!s:.200}). {pickled_hint}"
+        ) from None
     for name, shape in expected.items():
-        if arrays[name].shape != (rows, n_envs, *shape):
-            raise ValueError(
-                f"{path}: {name} has shape {arrays[name].shape}, expected ({rows}, {n_envs}, {', '.join(map(str, shape))})."
+        if arrays[name].shape != (rows, n_envs, *shape) or not np.issubdtype(arrays[name].dtype, np.number):
+            raise SavedFileError(
+                path,
+                f"{name} has shape {arrays[name].shape} ({arrays[name].dtype}), "
+                f"expected numbers of shape ({rows}, {n_envs}, {', '.join(map(str, shape))}).",
             )
-    buffer_size, pos, full = int(meta["buffer_size"]), int(meta["pos"]), bool(meta["full"])
-    if rows != (buffer_size if full else pos) or not 0 <= pos <= buffer_size:
-        raise ValueError(f"{path}: {rows} stored rows do not match position {pos} of a buffer of {buffer_size}.")
     buffer = EpisodeReplayBuffer(buffer_size, observation_space, action_space, device=device, n_envs=n_envs)
     for name, values in arrays.items():
         getattr(buffer, name)[:rows] = values

@@ -8,6 +8,8 @@ import inspect
 from collections.abc import Iterable
 from typing import Any, TypeVar
 
+from regmpc.common.checks import check_type
+
 Part = TypeVar("Part")
 
 
@@ -24,7 +26,8 @@ def accepted_keywords(cls: type, fixed: tuple[str, ...] = ()) -> dict[str, Any]:
 def build_part(cls: type[Part], what: str, kwargs: dict[str, Any] | None, **fixed: Any) -> Part:
     """``cls(**fixed, **kwargs)``; ``what`` names the setting in errors (e.g. "planner_kwargs for planner='cem'").
 
-    :raises ValueError: ``kwargs`` holds a keyword ``cls`` does not take, or one the builder supplies.
+    :raises ValueError: ``kwargs`` holds a keyword ``cls`` does not take, or one the builder supplies,
+        or a value of another kind than the keyword's default (an int setting within ``LIMITS``).
     """
     if kwargs is not None and not isinstance(kwargs, dict):
         raise ValueError(f"{what} must be a dict of keywords, got {type(kwargs).__name__} {kwargs!r}.")
@@ -33,6 +36,8 @@ def build_part(cls: type[Part], what: str, kwargs: dict[str, Any] | None, **fixe
     unknown = sorted(set(kwargs) - set(accepted))
     if unknown:
         raise ValueError(f"{what} has {unknown_keywords(unknown, accepted)}")
+    for name, value in kwargs.items():
+        check_type(f"{what}: {name}", value, accepted[name])
     return cls(**fixed, **kwargs)
 
 

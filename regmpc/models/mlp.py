@@ -13,10 +13,21 @@ from collections.abc import Sequence
 import torch
 from torch import nn
 
+from regmpc.common.checks import MAX_PARAMETERS, check_hidden_sizes
+
 PAPER_HIDDEN_SIZES = (200, 200, 200)
 """The paper's networks: three hidden layers of 200 (the dynamics model and the DAE alike)."""
 SWISH = nn.SiLU
 """The paper's activation (swish, x * sigmoid(x))."""
+
+
+def check_parameter_count(count: int) -> None:
+    """:raises ValueError: a network of more than ``MAX_PARAMETERS`` (checked before it is allocated)."""
+    if count > MAX_PARAMETERS:
+        raise ValueError(
+            f"These settings make a network of {count} parameters; at most {MAX_PARAMETERS} are built "
+            "(fewer or narrower hidden layers, or fewer ensemble members)."
+        )
 
 
 class BatchedMLP(nn.Module):
@@ -38,7 +49,8 @@ class BatchedMLP(nn.Module):
         activation: type[nn.Module],
     ) -> None:
         super().__init__()
-        sizes = [in_dim, *hidden_sizes, out_dim]
+        sizes = [in_dim, *check_hidden_sizes("hidden_sizes", hidden_sizes), out_dim]
+        check_parameter_count(n_members * sum((fan_in + 1) * fan_out for fan_in, fan_out in itertools.pairwise(sizes)))
         self.n_members = n_members
         self.weights = nn.ParameterList()
         self.biases = nn.ParameterList()

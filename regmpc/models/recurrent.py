@@ -9,8 +9,10 @@ from collections.abc import Sequence
 import torch
 from torch import nn
 
+from regmpc.common.checks import check_hidden_sizes
 from regmpc.models.base import Dynamics, History, StepFn, TransitionSource
 from regmpc.models.frozen import FLOAT32, Precision
+from regmpc.models.mlp import check_parameter_count
 from regmpc.models.training import member_indices, run_epochs, split_validation
 
 SCALINGS = ("derivative", "standard")
@@ -49,6 +51,7 @@ class RecurrentDynamics(Dynamics):
         super().__init__()
         if scaling not in SCALINGS:
             raise ValueError(f"Unknown scaling {scaling!r}; choose one of {', '.join(SCALINGS)}.")
+        hidden_sizes = check_hidden_sizes("hidden_sizes", hidden_sizes)
         if len(hidden_sizes) < 1 or len(set(hidden_sizes)) != 1:
             raise ValueError(
                 f"The recurrent model takes hidden_sizes as layers of one width, e.g. [80], got {list(hidden_sizes)}."
@@ -60,6 +63,8 @@ class RecurrentDynamics(Dynamics):
                 "dynamics='recurrent' predicts the measurements only: pass reward_fn=(obs, action, next_obs) -> reward, "
                 "or use an environment with a registered reward."
             )
+        width, inputs = hidden_sizes[0], obs_dim + act_dim
+        check_parameter_count(4 * width * (inputs + width + 2) + 4 * width * (2 * width + 2) * (len(hidden_sizes) - 1))
         self.obs_dim, self.act_dim, self.scaling, self.window = obs_dim, act_dim, scaling, window
         self.hidden_sizes = list(hidden_sizes)
         self.lstm = nn.LSTM(obs_dim + act_dim, hidden_sizes[0], len(hidden_sizes), batch_first=True)

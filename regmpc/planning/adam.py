@@ -6,6 +6,7 @@ from typing import Any
 
 import torch
 
+from regmpc.common.parts import build_part
 from regmpc.planning.base import Planner, fall_back_where_failed
 from regmpc.planning.cem import CEMPlanner
 from regmpc.planning.gradient import projected_adam
@@ -55,7 +56,11 @@ class AdamPlanner(Planner):
         self.iterations = iterations
         self.n_restarts = n_restarts
         self.cem_init_iterations = cem_init_iterations
-        self.cem = CEMPlanner(iterations=max(cem_init_iterations, 1), **(cem_kwargs or {}))
+        self.cem = build_part(CEMPlanner, "cem_kwargs of planner='adam'", cem_kwargs, iterations=max(cem_init_iterations, 1))
+
+    @property
+    def candidates(self) -> int:
+        return max(self.n_restarts, self.cem.population_size if self.cem_init_iterations > 0 else 0)
 
     @staticmethod
     def sample_settings(trial: Any) -> dict[str, Any]:

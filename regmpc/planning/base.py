@@ -20,6 +20,11 @@ class Planner:
     n_kept: int = 0
     """Sequences the planner carries from one time step to the next (iCEM's elites); 0: none."""
 
+    @property
+    def candidates(self) -> int:
+        """Action sequences per planning problem that one objective call evaluates (its population)."""
+        return int(getattr(self, "population_size", 1))
+
     @staticmethod
     def sample_settings(trial: Any) -> dict[str, Any]:
         """An Optuna search space over this planner's own main settings: ``planner_kwargs`` drawn

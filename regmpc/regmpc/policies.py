@@ -5,10 +5,13 @@ a product a hundredfold, and the SiLU networks make them."""
 
 from __future__ import annotations
 
+import functools
 import hashlib
+import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, fields
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 import torch
@@ -17,6 +20,7 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 
 from regmpc.common.buffers import EpisodeReplayBuffer
+from regmpc.common.checks import MAX_PLANNING_ROWS, check_integer, check_number
 from regmpc.common.denormals import flush_denormals
 from regmpc.common.types import History, RewardFn, TerminationFn
 from regmpc.models import Dynamics, WindowRegularizer, make_dynamics, make_regularizer
@@ -58,15 +62,37 @@ class MPCSettings:
     termination_fn: TerminationFn | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
-        if self.horizon < 1:
-            raise ValueError(f"horizon must be at least 1, got {self.horizon}.")
-        if not np.isfinite(self.reg_weight) or self.reg_weight < 0:
-            raise ValueError(f"reg_weight must be a finite number >= 0, got {self.reg_weight}.")
+        check_integer("horizon", self.horizon)
+        check_integer("n_particles", self.n_particles)
+        check_number("reg_weight", self.reg_weight, low=0)
+        for name in ("planner", "regularizer", "dynamics", "propagation"):
+            if not isinstance(getattr(self, name), str):
+                raise ValueError(f"{name} must be a name (a string), got {getattr(self, name)!r:.100}.")
+        for name in ("planner_kwargs", "regularizer_kwargs", "dynamics_kwargs"):
+            if getattr(self, name) is not None and not isinstance(getattr(self, name), dict):
+                raise ValueError(f"{name} must be a dict of keywords or None, got {getattr(self, name)!r:.100}.")
         check_planning_dtype(self.planning_dtype)
 
     @classmethod
     def names(cls) -> tuple[str, ...]:
         return tuple(item.name for item in fields(cls))
+
+
+Result = TypeVar("Result")
+_ONE_AT_A_TIME = threading.RLock()
+
+
+def one_at_a_time(method: Callable[..., Result]) -> Callable[..., Result]:
+    """Run ``method`` under one process-wide lock: planning and fitting share a policy's planning
+    generator and torch's process-wide denormal mode, so calls from several threads would see each
+    other's draws (concurrent deterministic predicts then differ from sequential ones)."""
+
+    @functools.wraps(method)
+    def locked(*args: Any, **kwargs: Any) -> Result:
+        with _ONE_AT_A_TIME:
+            return method(*args, **kwargs)
+
+    return locked
 
 
 _OWN: Any = object()  # "the policy's own" for plan()'s overrides, where None means "none"
@@ -100,6 +126,12 @@ class MPCPolicy(BasePolicy):
         self.dynamics = make_dynamics(settings.dynamics, self.obs_dim, self.act_dim, learn_reward, settings.dynamics_kwargs)
         self.regularizer = make_regularizer(settings.regularizer, self.obs_dim, self.act_dim, settings.regularizer_kwargs)
         self.planner = make_planner(settings.planner, settings.planner_kwargs)
+        if self.planner.candidates * settings.n_particles > MAX_PLANNING_ROWS:
+            raise ValueError(
+                f"{self.planner.candidates} candidates x {settings.n_particles} particles would put "
+                f"{self.planner.candidates * settings.n_particles} rows through the model per planning step; "
+                f"at most {MAX_PLANNING_ROWS} are planned with (a smaller population or fewer particles)."
+            )
         if self.regularizer is not None and self.regularizer.window > settings.horizon:
             raise ValueError(
                 f"The regulariser's window ({self.regularizer.window} steps) is longer than the horizon ({settings.horizon}): "
@@ -166,6 +198,7 @@ class MPCPolicy(BasePolicy):
         )
         return ParticleObjective(objective, settings.n_particles) if settings.n_particles > 1 else objective
 
+    @one_at_a_time
     @flush_denormals()
     def plan(
         self,
@@ -209,6 +242,7 @@ class MPCPolicy(BasePolicy):
         )
         return plan, info
 
+    @one_at_a_time
     @flush_denormals()
     def predict(  # type: ignore[override]
         self,
@@ -225,7 +259,8 @@ class MPCPolicy(BasePolicy):
         draws (one set of draws replayed at every step cost a Reacher agent much of its return:
         see :func:`observation_seed`);
         ``deterministic=False`` continues one reproducible stream. (Exploration noise is the agent's
-        ``action_noise``, added during training as SB3 does.)
+        ``action_noise``, added during training as SB3 does.) Calls from several threads plan one at
+        a time (see :func:`one_at_a_time`), so they give the actions the same calls made in turn do.
 
         :return: actions in the environment's units, and the next state (see :mod:`regmpc.regmpc.plan_state`).
         """
@@ -233,6 +268,8 @@ class MPCPolicy(BasePolicy):
         obs_tensor, vectorized = self.obs_to_tensor(observation)
         assert isinstance(obs_tensor, torch.Tensor), "MPCPolicy supports Box observations only"
         obs_tensor = obs_tensor.float().reshape(-1, self.obs_dim)
+        if obs_tensor.shape[0] == 0:
+            raise ValueError(f"predict got an empty batch of observations {np.shape(observation)}; give at least one.")
         inputs = self.state_layout.unpack(state, episode_start, obs_tensor.shape[0], self.device)
         if deterministic and self.generator is not None:
             self.generator.manual_seed(observation_seed(self.planning_seed, obs_tensor))  # type: ignore[arg-type]
@@ -254,6 +291,7 @@ class MPCPolicy(BasePolicy):
         return plan[:, 0]
 
     # ----------------------------------------------------------------------------- learning
+    @one_at_a_time
     @flush_denormals()
     def fit(
         self,

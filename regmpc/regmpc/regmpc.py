@@ -15,9 +15,11 @@ from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from stable_baselines3.common.vec_env import VecEnv
 
 from regmpc.common.archive import ARCHIVE_MARKER
 from regmpc.common.buffers import EpisodeReplayBuffer
+from regmpc.common.checks import LIMITS, check_integer, check_number
 from regmpc.common.parts import accepted_keywords, unknown_keywords
 from regmpc.common.rewards import RewardSpec, known_reward, named_reward
 from regmpc.regmpc.episode_record import EpisodeRecord
@@ -132,6 +134,34 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
         if unknown:
             accepted = [name for name in accepted_keywords(RegularizedMPC, ("self", "policy")) if name[0] != "_"]
             raise TypeError(f"{type(self).__name__} got unexpected keyword argument(s) {unknown_keywords(unknown, accepted)}")
+        MPCSettings(  # refuses a planning setting that cannot work before anything is made
+            planner,
+            planner_kwargs,
+            horizon,
+            regularizer,
+            reg_weight,
+            regularizer_kwargs,
+            dynamics,
+            dynamics_kwargs,
+            n_particles,
+            propagation,
+            planning_dtype,
+        )
+        self._check_training_settings(
+            learning_rate,
+            buffer_size,
+            batch_size,
+            learning_starts,
+            model_epochs,
+            regularizer_epochs,
+            model_val_fraction,
+            action_noise,
+            replay_buffer_kwargs,
+            stats_window_size,
+            tensorboard_log,
+            verbose,
+            seed,
+        )
         is_policy = policy in self.policy_aliases if isinstance(policy, str) else isinstance(policy, type)
         if env is None and not is_policy:
             policy, env = "MlpPolicy", policy  # RegularizedMPC("HalfCheetah-v5") or RegularizedMPC(env)
@@ -172,7 +202,6 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
         self.reward_fn, self.termination_fn = reward_fn, termination_fn
         self.__dict__.update(legacy_settings)
         self._translate_settings(warn=True)
-        self._check_training_settings(learning_rate, buffer_size, batch_size, learning_starts)
         self.algorithm = type(self).__name__
         setattr(self, ARCHIVE_MARKER, __version__)
         self.n_model_fits = 0
@@ -187,7 +216,6 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
         if isinstance(reward_fn, str):
             self._use_reward(named_reward(reward_fn), termination_fn)
         if self.env is not None:
-            self._check_spaces()
             spec = self._env_spec()
             self.env_id = spec.id if spec is not None else None
             episode_length = (
@@ -216,39 +244,66 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
             self.termination_fn = spec.termination_fn
             self.reward_origin["termination_fn"] = spec.origin
 
-    def _check_spaces(self) -> None:
-        for name, space in (("observation", self.observation_space), ("action", self.action_space)):
+    @staticmethod
+    def _wrap_env(env: GymEnv, verbose: int = 0, monitor_wrapper: bool = True) -> VecEnv:
+        """SB3's wrapping, then a check of the spaces: before SB3's own, which would suggest a policy regmpc has not."""
+        wrapped = OffPolicyAlgorithm._wrap_env(env, verbose, monitor_wrapper)
+        for name, space in (("observation", wrapped.observation_space), ("action", wrapped.action_space)):
             if not isinstance(space, spaces.Box):
                 raise ValueError(
                     f"RegularizedMPC supports Box (continuous) observation and action spaces; the {name} space is "
-                    f"{type(space).__name__}. Flatten it or wrap the environment to give a Box space."
+                    f"{type(space).__name__}. Flatten it (gymnasium.wrappers.FlattenObservation for a Dict) or wrap the "
+                    "environment to give a Box space."
                 )
+        return wrapped
 
+    @staticmethod
     def _check_training_settings(
-        self, learning_rate: Any, buffer_size: int, batch_size: int, learning_starts: int | None
+        learning_rate: Any,
+        buffer_size: Any,
+        batch_size: Any,
+        learning_starts: Any,
+        model_epochs: Any,
+        regularizer_epochs: Any,
+        model_val_fraction: Any,
+        action_noise: Any,
+        replay_buffer_kwargs: Any,
+        stats_window_size: Any,
+        tensorboard_log: Any,
+        verbose: Any,
+        seed: Any,
     ) -> None:
-        """:raises ValueError: a training setting that cannot work, naming the accepted range."""
-        checks = [
-            (
-                isinstance(self.model_epochs, int) and self.model_epochs >= 1,
-                f"model_epochs must be an integer >= 1, got {self.model_epochs!r}",
-            ),
-            (
-                self.regularizer_epochs is None or (isinstance(self.regularizer_epochs, int) and self.regularizer_epochs >= 1),
-                f"regularizer_epochs must be None (= model_epochs) or an integer >= 1, got {self.regularizer_epochs!r}",
-            ),
-            (0.0 <= self.model_val_fraction < 1.0, f"model_val_fraction must be in [0, 1), got {self.model_val_fraction!r}"),
-            (buffer_size >= 1, f"buffer_size must be at least 1 step, got {buffer_size!r}"),
-            (batch_size >= 1, f"batch_size must be at least 1, got {batch_size!r}"),
-            (
-                callable(learning_rate) or learning_rate > 0,
-                f"learning_rate must be positive (or a schedule), got {learning_rate!r}",
-            ),
-            (learning_starts is None or learning_starts >= 0, f"learning_starts must be >= 0 steps, got {learning_starts!r}"),
-        ]
-        for ok, message in checks:
-            if not ok:
-                raise ValueError(message + ".")
+        """:raises ValueError: a training setting of the wrong type or out of range, naming the accepted range."""
+        check_integer("model_epochs", model_epochs)
+        if regularizer_epochs is not None:
+            check_integer("regularizer_epochs (None: model_epochs)", regularizer_epochs, *LIMITS["regularizer_epochs"])
+        if not (isinstance(model_val_fraction, int | float) and 0 <= model_val_fraction < 1):
+            raise ValueError(f"model_val_fraction must be in [0, 1), got {model_val_fraction!r}.")
+        check_integer("buffer_size", buffer_size)
+        check_integer("batch_size", batch_size)
+        if not callable(learning_rate):
+            check_number("learning_rate (or a schedule)", learning_rate, low=0, strict=True)
+        if learning_starts is not None:
+            check_integer("learning_starts", learning_starts)
+        check_integer("stats_window_size", stats_window_size, 1)
+        check_integer("verbose", verbose, 0)
+        if seed is not None:
+            check_integer("seed", seed, 0, 2**32 - 1)
+        if action_noise is not None and not isinstance(action_noise, ActionNoise):
+            raise ValueError(
+                f"action_noise must be an SB3 ActionNoise (e.g. NormalActionNoise) or None, got {action_noise!r:.100}."
+            )
+        if tensorboard_log is not None and not isinstance(tensorboard_log, str):
+            raise ValueError(f"tensorboard_log must be a folder path (a string) or None, got {tensorboard_log!r:.100}.")
+        if replay_buffer_kwargs is not None and (
+            not isinstance(replay_buffer_kwargs, dict)
+            or set(replay_buffer_kwargs) - {"handle_timeout_termination"}
+            or not all(isinstance(value, bool) for value in replay_buffer_kwargs.values())
+        ):
+            raise ValueError(
+                "replay_buffer_kwargs takes handle_timeout_termination (true or false) only, "
+                f"got {replay_buffer_kwargs!r:.100}."
+            )
 
     def _env_spec(self) -> Any:
         """The first environment's Gymnasium spec (id, step limit), or None for an unregistered one."""
@@ -319,6 +374,11 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
         fit the model and regulariser on all data so far and play the next episode with MPC.
         ``log_interval`` counts episodes.
         """
+        check_integer("total_timesteps", total_timesteps, 0)
+        if self.env is None:
+            raise ValueError(
+                "This agent has no environment to learn in (it was loaded without one): agent.set_env(env) first."
+            )
         if self.replay_buffer is None:
             self.replay_buffer = self._make_replay_buffer()
         total_timesteps, callback = self._setup_learn(

@@ -6,7 +6,6 @@ reward function, a learning-rate schedule) is pickled, and such an archive loads
 from __future__ import annotations
 
 import io
-import json
 import pathlib
 import zipfile
 from typing import Any, ClassVar, TypeVar
@@ -20,16 +19,18 @@ from stable_baselines3.common.type_aliases import GymEnv
 
 from regmpc.common.archive import (
     ARCHIVE_MARKER,
+    SavedFileError,
     box_from_json,
     box_to_json,
-    check_agent_archive,
-    existing_archive,
     from_json,
-    read_archive,
+    read_agent_data,
+    read_pickled,
+    read_weights,
     to_json,
     write_archive,
 )
 from regmpc.common.buffers import EpisodeReplayBuffer, load_buffer, save_buffer
+from regmpc.common.checks import LIMITS, check_integer
 from regmpc.common.rewards import find_registered, get_reward_spec
 from regmpc.regmpc.legacy import moved_objects
 from regmpc.version import __version__
@@ -119,10 +120,25 @@ def noise_to_json(noise: ActionNoise | None) -> Any:
     raise TypeError(f"{type(noise).__name__} is not plain data")
 
 
-def noise_from_json(data: Any) -> ActionNoise | None:
+def noise_from_json(data: Any, n_actions: int) -> ActionNoise | None:
+    """:raises ValueError: not what :func:`noise_to_json` writes for ``n_actions`` actions."""
     if data is None:
         return None
-    return NormalActionNoise(np.array(data["NormalActionNoise"]["mean"]), np.array(data["NormalActionNoise"]["sigma"]))
+    noise = data.get("NormalActionNoise") if isinstance(data, dict) and set(data) == {"NormalActionNoise"} else None
+    if not isinstance(noise, dict) or set(noise) != {"mean", "sigma"}:
+        raise ValueError(f"action_noise is saved as {{'NormalActionNoise': {{mean, sigma}}}} or null, got {data!r:.100}")
+    arrays = [np.asarray(noise[key], dtype=float) if _numbers(noise[key], n_actions) else None for key in ("mean", "sigma")]
+    if arrays[0] is None or arrays[1] is None:
+        raise ValueError(f"action_noise's mean and sigma must be {n_actions} finite numbers each")
+    return NormalActionNoise(arrays[0], arrays[1])
+
+
+def _numbers(value: Any, length: int) -> bool:
+    return (
+        isinstance(value, list)
+        and len(value) == length
+        and all(isinstance(item, int | float) and not isinstance(item, bool) and np.isfinite(item) for item in value)
+    )
 
 
 def is_agent_archive(data: dict[str, Any]) -> bool:
@@ -130,87 +146,174 @@ def is_agent_archive(data: dict[str, Any]) -> bool:
     return data.get("format") == AGENT_FORMAT
 
 
-def _function(reference: dict[str, Any] | None, name: str, env: Any) -> Any:
-    """The reward or termination function a saved reference points to."""
+def _function(reference: Any, name: str, env: Any) -> Any:
+    """The reward or termination function a saved reference points to: a registered reward's part,
+    or an environment's own, made only from an id registered here.
+
+    :raises ValueError: a reference of another form, or to something not registered here.
+    """
     if reference is None:
         return None
-    if "registered" in reference:
-        spec = get_reward_spec(reference["registered"])
-        if spec is None:
-            raise ValueError(f"the saved {name} is registered for {reference['registered']!r}, which has no reward here")
-        return getattr(spec, reference.get("part", name))
-    if "env" in reference:
+    if isinstance(reference, dict) and set(reference) in ({"registered"}, {"registered", "part"}):
+        spec = get_reward_spec(reference["registered"]) if isinstance(reference["registered"], str) else None
+        part = reference.get("part", name)
+        if spec is None or part not in FUNCTIONS:
+            raise ValueError(f"the saved {name} is {reference!r:.200}, which names no registered reward here")
+        return getattr(spec, part)
+    if isinstance(reference, dict) and set(reference) == {"env", "kwargs"} and isinstance(reference["kwargs"], dict):
         env_id = reference["env"]
         # Only an id registered here: Gymnasium imports the module named in a "module:EnvId" id, and the
         # id comes from the file.
         if not isinstance(env_id, str) or ":" in env_id or env_id not in gym.registry:
-            raise ValueError(f"the saved {name} comes from environment {env_id!r}, which is not registered here")
+            raise ValueError(f"the saved {name} comes from environment {env_id!r:.100}, which is not registered here")
         part = FUNCTIONS.index(name)
         if env is not None:
             return env.env_method("torch_reward_functions", indices=[0])[0][part]
-        made = gym.make(env_id, **reference.get("kwargs", {}))
+        made = gym.make(env_id, **reference["kwargs"])
         functions = made.unwrapped.torch_reward_functions()  # type: ignore[attr-defined]
         made.close()
         return functions[part]
-    raise ValueError(f"an unknown reference {reference!r} for {name}")
+    raise ValueError(f"an unknown reference {reference!r:.200} for {name}")
+
+
+def _check_keys(where: str, value: Any, allowed: tuple[str, ...], required: tuple[str, ...] = ()) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise ValueError(f"its {where} is a JSON {type(value).__name__}, not an object")
+    unknown = sorted(set(value) - set(allowed))
+    if unknown:
+        raise ValueError(f"its {where} hold {', '.join(map(repr, unknown))}, which this format does not define")
+    missing = [key for key in required if key not in value]
+    if missing:
+        raise ValueError(f"its {where} lack {', '.join(map(repr, missing))}")
+    return value
+
+
+def check_progress(progress: dict[str, Any]) -> None:
+    """:raises ValueError: a progress counter that is not a count, or a history that is not rows of numbers."""
+    for name in ("num_timesteps", "_episode_num", "_n_updates", "n_model_fits", "learning_starts"):
+        if name in progress:
+            check_integer(f"progress {name}", progress[name], 0, LIMITS["buffer_size"][1] * LIMITS["n_envs"][1])
+    history = progress.get("episode_history", [])
+    metrics = progress.get("last_fit_metrics", {})
+    rows = history if isinstance(history, list) else None
+    if rows is None or not all(isinstance(row, dict) for row in rows) or not isinstance(metrics, dict):
+        raise ValueError("its progress's episode_history must be a list of rows, last_fit_metrics an object")
+    for row in [*rows, metrics]:
+        if not all(isinstance(value, int | float | str | list | None) for value in row.values()):
+            raise ValueError("its progress's episode rows and fit metrics hold values other than numbers")
+
+
+DATA_KEYS = ("format", "algorithm", ARCHIVE_MARKER, "env_id", "n_envs", "spaces", "train_freq", "settings", "functions")
+"""What an archive's ``data`` holds, besides ``progress`` and ``pickled``."""
+
+
+def _read_data(data: dict[str, Any], custom_objects: dict[str, Any]) -> dict[str, Any]:
+    """The archive's ``data``, checked for the keys and the types this format defines, with its
+    spaces and noise made; the settings' values are checked by the agent's constructor.
+
+    :raises ValueError: a key the format does not define, or a value of the wrong form.
+    """
+    _check_keys("data", data, (*DATA_KEYS, "progress", "pickled"), DATA_KEYS)
+    settings = _check_keys("settings", data["settings"], SETTINGS)
+    progress = _check_keys("progress", data.get("progress", {}), PROGRESS)
+    functions = _check_keys("functions", data["functions"], FUNCTIONS)
+    pickled = data.get("pickled", [])
+    if not isinstance(pickled, list) or not all(name in SETTINGS or name in FUNCTIONS for name in pickled):
+        raise ValueError(f"its list of pickled entries {pickled!r:.200} names entries this format does not pickle")
+    if not (data["env_id"] is None or (isinstance(data["env_id"], str) and len(data["env_id"]) <= 200)):
+        raise ValueError(f"its env_id {data['env_id']!r:.100} is not an environment id")
+    n_envs = check_integer("n_envs", data["n_envs"])
+    spaces_data = _check_keys("spaces", data["spaces"], ("observation", "action"), ("observation", "action"))
+    observation_space, action_space = box_from_json(spaces_data["observation"]), box_from_json(spaces_data["action"])
+    train_freq = data["train_freq"]
+    if not (isinstance(train_freq, list) and len(train_freq) == 2 and train_freq[1] in ("step", "episode")):
+        raise ValueError(f"its train_freq {train_freq!r:.100} is not [count, 'step' or 'episode']")
+    check_integer("train_freq", train_freq[0], 1, LIMITS["buffer_size"][1])
+    check_progress(progress)
+    settings = from_json(settings)
+    settings["action_noise"] = noise_from_json(settings.get("action_noise"), int(np.prod(action_space.shape)))
+    return {
+        "settings": settings,
+        "progress": from_json(progress),
+        "functions": functions,
+        "pickled": [name for name in pickled if name not in custom_objects],
+        "spaces": (observation_space, action_space),
+        "n_envs": n_envs,
+        "env_id": data["env_id"],
+        "train_freq": tuple(train_freq),
+    }
 
 
 def read_agent(
     cls: type,
-    path: str | pathlib.Path,
+    path: pathlib.Path,
+    data: dict[str, Any],
     env: Any,
     device: Any,
     trusted: bool,
     custom_objects: dict[str, Any],
     overrides: dict[str, Any],
 ) -> Any:
-    """The agent saved at ``path`` by :func:`write_agent`, as an instance of ``cls``.
+    """The agent saved at ``path`` by :func:`write_agent` (whose ``data`` entry was read already),
+    as an instance of ``cls``. Reads only the keys the format defines, checks each before the agent
+    is made, and then the weights' size against what the settings build, before they are read.
 
     :param env: to continue learning (its spaces must match the saved ones), or None.
     :param custom_objects: SB3's meaning: objects used instead of the file's pickled entries of the
         same name (which are then not read, so need no trust); other names are ignored.
     :param overrides: settings that replace the saved ones (another planner, say).
+    :raises SavedFileError: naming the file and what was wrong with it.
     """
-    data, weights, objects = read_archive(path, trusted, replaced=tuple(custom_objects))
+    try:
+        saved = _read_data(data, custom_objects)
+    except ValueError as error:
+        raise SavedFileError(path, f"not a valid {cls.__name__} archive: {error}.") from None
+    objects = read_pickled(path, saved["pickled"], trusted)
     objects.update({name: value for name, value in custom_objects.items() if name in data.get("pickled", ())})
-    settings = from_json(data["settings"])
-    settings["action_noise"] = noise_from_json(settings.get("action_noise"))
+    settings, progress = saved["settings"], saved["progress"]
     settings.update({name: objects[name] for name in SETTINGS if name in objects}, **overrides)
-    progress = from_json(data["progress"])
-    observation_space, action_space = box_from_json(data["spaces"]["observation"]), box_from_json(data["spaces"]["action"])
-    settings.setdefault("learning_starts", progress.pop("learning_starts"))
+    settings.setdefault("learning_starts", progress.pop("learning_starts", None))
     settings = {**BEFORE_0_3, **settings}
-    agent = cls(env=env, device=device, _init_setup_model=False, **settings)
+    observation_space, action_space = saved["spaces"]
+    try:
+        agent = cls(env=env, device=device, _init_setup_model=False, **settings)
+    except ValueError as error:
+        given = f" with the ones given to load ({', '.join(sorted(overrides))})" if overrides else ""
+        raise SavedFileError(path, f"its settings{given} do not make an agent: {error}") from None
     if agent.env is None:
-        agent.observation_space, agent.action_space, agent.n_envs = observation_space, action_space, data["n_envs"]
-        agent.env_id = data["env_id"]
+        agent.observation_space, agent.action_space, agent.n_envs = observation_space, action_space, saved["n_envs"]
+        agent.env_id = saved["env_id"]
     elif agent.observation_space != observation_space or agent.action_space != action_space:
         raise ValueError(
             f"{path} was saved for observation space {observation_space} and action space {action_space}; "
             f"the environment given has {agent.observation_space} and {agent.action_space}."
         )
-    for name in FUNCTIONS:
-        if name in overrides:
-            continue
-        reference = data["functions"].get(name)
-        value = objects[name] if name in objects else _function(reference, name, agent.env)
-        setattr(agent, name, value)
-    agent.reward_origin = {name: data["functions"].get(name) for name in FUNCTIONS}
-    agent.train_freq = tuple(data["train_freq"])
-    agent._setup_model()
-    policy_weights = weights["policy"]
+    try:
+        for name in FUNCTIONS:
+            if name not in overrides:
+                value = objects[name] if name in objects else _function(saved["functions"].get(name), name, agent.env)
+                setattr(agent, name, value)
+        agent.reward_origin = {name: saved["functions"].get(name) for name in FUNCTIONS}
+        agent.train_freq = saved["train_freq"]
+        agent._setup_model()
+    except ValueError as error:
+        raise SavedFileError(path, f"its settings do not make an agent: {error}") from None
+    expected = agent.policy.state_dict()
+    expected_bytes = sum(value.numel() * value.element_size() for value in expected.values())
+    policy_weights = read_weights(path, 2 * expected_bytes + 2**20)  # and the pickle's own bookkeeping
     if "regularizer" in overrides and agent.policy.regularizer is None:  # plan without the saved regulariser
         policy_weights = {name: value for name, value in policy_weights.items() if not name.startswith("regularizer.")}
     try:
         agent.policy.load_state_dict(policy_weights)
     except RuntimeError as error:
         if not overrides:
-            raise ValueError(f"The networks saved in {path} do not fit the settings saved with them. {error}") from error
-        raise ValueError(
-            f"The networks saved in {path} do not fit the settings given to load ({', '.join(sorted(overrides))}): "
+            raise SavedFileError(path, f"the networks saved do not fit the settings saved with them. {error}") from None
+        raise SavedFileError(
+            path,
+            f"the networks saved do not fit the settings given to load ({', '.join(sorted(overrides))}): "
             "those may change how the agent plans (planner, horizon, reg_weight, regularizer='none', ...) but not the "
-            f"shape of a saved network. {error}"
-        ) from error
+            f"shape of a saved network. {error}",
+        ) from None
     for name, value in progress.items():
         setattr(agent, name, value)
     return agent
@@ -298,11 +401,9 @@ class AgentArchive:
         :raises ValueError: the file is not a RegularizedMPC archive, is truncated or corrupted, or
             holds pickled objects and ``trusted`` is False.
         """
-        check_agent_archive(path, cls.__name__)
-        with zipfile.ZipFile(existing_archive(path)) as archive:
-            data = json.loads(archive.read("data"))
+        archive, data = read_agent_data(path, cls.__name__)
         if is_agent_archive(data):
-            return read_agent(cls, path, env, device, trusted, custom_objects or {}, kwargs)
+            return read_agent(cls, archive, data, env, device, trusted, custom_objects or {}, kwargs)
         if not trusted:
             raise ValueError(
                 f"{path} was saved by regmpc {data.get(ARCHIVE_MARKER, '0.1')} in Stable-Baselines3's format, whose "
