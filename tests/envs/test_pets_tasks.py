@@ -138,8 +138,11 @@ def test_headless_rendering(env_id):
     assert frame.shape == (64, 64, 3) and frame.std() > 1
 
 
-def test_models_ship_inside_the_wheel(tmp_path):
+def test_models_ship_inside_the_wheel_of_the_package_version(tmp_path):
+    from regmpc.version import __version__
+
     wheel, target = build_and_unpack_wheel(tmp_path)
+    assert wheel.name.startswith(f"regmpc-{__version__}-")  # the metadata reads regmpc/version.py: one version
     names = zipfile.ZipFile(wheel).namelist()
     for asset in ("ant_gear30.xml", "cartpole_swingup.xml", "reacher7dof.xml", "pusher7dof.xml", "pusher7dof_v1.xml"):
         assert f"regmpc_envs/assets/{asset}" in names
