@@ -20,10 +20,10 @@ import pathlib
 import torch
 
 from regmpc import RegularizedMPC
-from regmpc.app.bench_grid import config_settings
 from regmpc.app.commands import make_env
 from regmpc.app.optimisation_plot import plot_optimisation, shipped_planners, trace_optimisation
 from regmpc.common.archive import atomic_destination
+from regmpc.common.configs import config_settings
 
 ROOT = pathlib.Path(__file__).parent
 EPISODES = 5

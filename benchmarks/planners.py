@@ -38,8 +38,8 @@ import torch
 import yaml
 
 from regmpc import RegularizedMPC
-from regmpc.app.zoo import ZOO_ONLY_KEYS
 from regmpc.common.buffers import EpisodeReplayBuffer
+from regmpc.common.configs import ZOO_ONLY_KEYS
 from regmpc.planning import planner_names
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent

@@ -264,3 +264,14 @@ def test_on_ray_each_run_is_a_task_and_the_results_are_the_same_files(tmp_path, 
     assert main(["bench", "run", str(grid), "--out", str(out), "--workers", "2"]) == 0
     assert set(results(out)) == {"Pendulum-v1/sac/seed0", "Pendulum-v1/td3/seed0"}
     assert "[2/2]" in capsys.readouterr().out
+
+
+def test_the_report_without_rliable_names_the_extra(tmp_path, monkeypatch):
+    import importlib.util
+
+    from regmpc.app.bench_report import report
+
+    find_spec = importlib.util.find_spec
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "rliable" else find_spec(name, *a))
+    with pytest.raises(ValueError, match=r"regmpc bench report needs rliable, which is not installed: pip install 'regmpc\[zoo\]'"):
+        report([tmp_path])

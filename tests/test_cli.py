@@ -113,6 +113,7 @@ def test_evaluate_a_model_free_zip_with_video(workspace):
         (["evaluate", "{workspace}/tiny.yml", "--env", "Pendulum-v1"], "not a saved agent"),
         (["evaluate", "{workspace}/missing.zip", "--env", "Pendulum-v1"], "No saved agent"),
         (["evaluate", "{agent}", "--env", "NoSuchEnv-v0"], "Unknown environment id"),
+        (["evaluate", "{agent}", "--env", "MountainCarContinuous-v0"], "The agent was made for the observation space Box"),
         (
             ["train", "--env", "MountainCarContinuous-v0", "--conf", "{workspace}/tiny.yml"],
             "no entry for MountainCarContinuous-v0",

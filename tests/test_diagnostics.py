@@ -110,3 +110,23 @@ def test_a_mujoco_run_records_each_observation_groups_error():
         per_obs = row["model_error_30_per_obs"]
         assert np.isclose(row["model_error_30_qpos"], np.mean(per_obs[:8]), rtol=1e-6)
         assert np.isclose(row["model_error_30_qvel"], np.mean(per_obs[8:]), rtol=1e-6)
+
+
+def test_the_diagnostics_figure_ticks_whole_episodes_and_plain_numbers(tmp_path, monkeypatch):
+    import json
+    import pathlib
+
+    import regmpc.app.diagnostics_plot as diagnostics_plot
+
+    drawn = {}
+    monkeypatch.setattr(diagnostics_plot, "save_figure", lambda figure, path: drawn.setdefault("figure", figure))
+    folder = pathlib.Path(__file__).parent.parent / "benchmarks/results/halfcheetah/HalfCheetah-v5/adam_dae/seed0"
+    history = json.loads((folder / "episode_history.json").read_text())[:3]  # three episodes: ticks 1.5 apart before
+    diagnostics_plot.plot_diagnostics(history, tmp_path / "d.png", "three")
+    figure = drawn["figure"]
+    figure.canvas.draw()
+    for axis in figure.axes[:8]:
+        assert all(float(tick).is_integer() for tick in axis.get_xticks()), axis.get_title()
+    (planner,) = [axis for axis in figure.axes if axis.get_title().startswith("planner")]
+    labels = [label.get_text() for label in planner.get_yticklabels()]
+    assert labels and not any("^" in label for label in labels), labels  # 1, 3, -1, not $-10^{0}$

@@ -11,7 +11,8 @@ from stable_baselines3.common.noise import NormalActionNoise
 
 from regmpc import RegularizedMPC
 from regmpc.app.cli import main
-from regmpc.app.zoo import shipped_config, with_shipped_config, zoo_algorithms
+from regmpc.app.zoo import with_shipped_config, zoo_algorithms
+from regmpc.common.configs import shipped_config
 from regmpc.version import __version__
 from tests.helpers import small_planner, tiny_networks
 
@@ -181,3 +182,29 @@ def test_the_wheel_in_a_fresh_venv_trains_and_evaluates(tmp_path):
         cwd=work,
     )
     assert evaluate.returncode == 0 and "mean return" in evaluate.stdout, evaluate.stderr[-2000:]
+
+
+def test_a_single_evaluation_is_drawn_as_a_point(tmp_path, monkeypatch):
+    import regmpc.app.plots as plots
+
+    drawn = {}
+    monkeypatch.setattr(plots, "save_figure", lambda figure, path: drawn.setdefault("figure", figure))
+    plots.plot_learning_curves({"regmpc": [(np.array([1000.0]), np.array([-150.0]))]}, tmp_path / "c.png")
+    (line, *_) = drawn["figure"].axes[0].get_lines()
+    assert line.get_marker() == "o" and list(line.get_ydata()) == [-150.0] * len(line.get_ydata())
+
+
+def test_plot_help_names_every_figure(capsys):
+    from regmpc.app.cli import main
+
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    said = capsys.readouterr().out
+    assert all(name in said for name in ("curves", "imagination", "optimisation", "diagnostics"))
+
+
+def test_making_half_cheetah_prints_no_mujoco_deprecation_and_writes_no_log_file(tmp_path):
+    script = "from regmpc import RegularizedMPC; RegularizedMPC('HalfCheetah-v5', horizon=5).predict(__import__('numpy').zeros(17))"
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert "settotalmass" not in result.stdout + result.stderr and not (tmp_path / "MUJOCO_LOG.TXT").exists()

@@ -89,6 +89,17 @@ def planner_state(planner) -> dict:
     return {key: vars(value) if hasattr(value, "plan") else value for key, value in vars(planner).items()}
 
 
+@pytest.mark.parametrize("cls", [RegularizedMPC, PETS])
+def test_the_deprecation_warning_points_at_the_callers_line(cls):
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        cls("Pendulum-v1", population_size=40, n_elites=4)  # a user's script: Python shows it when this is __main__
+    (warning,) = [w for w in caught if issubclass(w.category, DeprecationWarning)]
+    assert warning.filename == __file__
+
+
 def test_pets_0_1_keywords():
     with pytest.warns(DeprecationWarning):
         agent = PETS("Pendulum-v1", ensemble_size=3, n_particles=6, population_size=40, n_elites=4)
@@ -113,7 +124,7 @@ regmpc/Reacher7DoF-v0:
 
 
 def test_a_0_1_zoo_entry_builds_the_agent_the_shipped_one_does():
-    from regmpc.app.zoo import ZOO_ONLY_KEYS
+    from regmpc.common.configs import ZOO_ONLY_KEYS
 
     old = {key: value for key, value in yaml.safe_load(ZOO_0_1)["regmpc/Reacher7DoF-v0"].items() if key not in ZOO_ONLY_KEYS}
     shipped = yaml.safe_load((DATA.parent.parent / "zoo_configs" / "regmpc_adam.yml").read_text())["regmpc/Reacher7DoF-v0"]

@@ -200,3 +200,13 @@ def test_a_saved_environment_reference_cannot_import_a_module(tmp_path, monkeypa
         RegularizedMPC.load(tmp_path / "planted.zip")
     assert not marker.exists()
     assert RegularizedMPC.load(tmp_path / "good.zip").reward_fn is not None  # the honest reference still resolves
+
+
+def test_load_prints_the_system_info_of_today_and_of_the_save(tmp_path, capsys):
+    RegularizedMPC("Pendulum-v1", **TINY_AGENT).save(tmp_path / "agent.zip")
+    capsys.readouterr()
+    RegularizedMPC.load(tmp_path / "agent.zip", print_system_info=True)
+    said = capsys.readouterr().out
+    current, saved = said.split("== SAVED MODEL SYSTEM INFO ==")
+    assert "== CURRENT SYSTEM INFO ==" in current and "PyTorch" in current
+    assert f"- PyTorch: {torch.__version__}" in saved and "- Stable-Baselines3:" in saved

@@ -195,7 +195,9 @@ def test_resuming_from_a_mid_episode_checkpoint_never_joins_two_episodes(tmp_pat
     checkpoint = CheckpointCallback(save_freq=70, save_path=str(tmp_path), name_prefix="run", save_replay_buffer=True)
     agent.learn(100, callback=checkpoint)  # the checkpoint at step 70 is 20 steps into the second episode
     resumed = RegularizedMPC.load(tmp_path / "run_70_steps.zip", env=short_pendulum())
-    resumed.load_replay_buffer(tmp_path / "run_replay_buffer_70_steps.pkl")
+    assert not (tmp_path / "run_replay_buffer_70_steps.pkl").exists()  # not a pickle, so not named like one
+    assert zipfile.is_zipfile(tmp_path / "run_replay_buffer_70_steps.npz")
+    resumed.load_replay_buffer(tmp_path / "run_replay_buffer_70_steps.pkl")  # the name SB3's callback gives finds it
     resumed.learn(30, reset_num_timesteps=False)
     starts = resumed.replay_buffer._window_index(3)[:, 0]
     # The checkpoint ran before step 70 was stored: stored steps 50..68 are the cut episode, 69.. the

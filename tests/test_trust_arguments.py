@@ -53,7 +53,7 @@ def test_a_dict_space_is_told_what_regmpc_takes():
         def observation(self, observation):
             return {"state": observation}
 
-    with pytest.raises(ValueError, match="supports Box .* the observation space is Dict. Flatten it") as raised:
+    with pytest.raises(ValueError, match=r"supports Box .* the observation space is Dict\. Flatten it") as raised:
         RegularizedMPC(DictObservation(gym.make("Pendulum-v1")), **TINY_AGENT)
     assert "MultiInputPolicy" not in str(raised.value)
 
@@ -85,9 +85,7 @@ def test_deterministic_predicts_from_threads_equal_the_same_calls_in_turn():
 
 
 # ----------------------------------------------------------------------------- 8: actions
-@pytest.mark.parametrize(
-    "env_id", ["regmpc/HalfCheetahDisplacement-v5", "regmpc/AntGear30-v5", "regmpc/CartpoleSwingup-v0"]
-)
+@pytest.mark.parametrize("env_id", ["regmpc/HalfCheetahDisplacement-v5", "regmpc/AntGear30-v5", "regmpc/CartpoleSwingup-v0"])
 def test_an_environment_of_the_project_rejects_nan_and_clips_out_of_range_actions(env_id):
     env, twin = gym.make(env_id), gym.make(env_id)
     env.reset(seed=0)

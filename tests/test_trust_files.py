@@ -125,7 +125,10 @@ def test_each_entry_is_read_once_and_only_the_weights_are_unpickled(saved, monke
 @pytest.mark.parametrize(
     "edit, message",
     [
-        (lambda s: s["planner_kwargs"].update(population_size=20_000_000), r"population_size must be an integer in \[1, 100000\]"),
+        (
+            lambda s: s["planner_kwargs"].update(population_size=20_000_000),
+            r"population_size must be an integer in \[1, 100000\]",
+        ),
         (lambda s: s["dynamics_kwargs"].update(hidden_sizes=[1_000_000]), r"hidden_sizes must be a list of layer widths"),
         (lambda s: s["dynamics_kwargs"].update(hidden_sizes=[8192] * 4), r"a network of \d+ parameters; at most 100000000"),
         (lambda s: s.update(horizon=10**6), r"horizon must be an integer in \[1, 1000\]"),
@@ -183,7 +186,10 @@ CRAFTED_DATA = [
     (lambda d: d.update(train_freq="episode"), r"its train_freq 'episode' is not"),
     (lambda d: d.update(pickled=[["reward_fn"]]), "names entries this format does not pickle"),
     (lambda d: d["functions"].update(reward_fn={"registered": "Nothing-v0"}), "names no registered reward here"),
-    (lambda d: d["settings"].update(action_noise={"NormalActionNoise": {"mean": [0], "sigma": "x"}}), "must be 1 finite numbers"),
+    (
+        lambda d: d["settings"].update(action_noise={"NormalActionNoise": {"mean": [0], "sigma": "x"}}),
+        "must be 1 finite numbers",
+    ),
     (lambda d: d["settings"].update(replay_buffer_kwargs={"optimize_memory_usage": True}), "handle_timeout_termination"),
 ]
 
@@ -218,12 +224,12 @@ def test_weights_that_are_not_weights_fail_without_advising_to_unpickle(saved, t
 
 
 def test_a_truncated_or_deeply_nested_archive_fails_with_the_same_error(saved, tmp_path):
-    with pytest.raises(SavedFileError, match="truncated.zip: not a saved RegularizedMPC agent"):
+    with pytest.raises(SavedFileError, match=r"truncated\.zip: not a saved RegularizedMPC agent"):
         RegularizedMPC.load(truncated(saved / "agent.zip", tmp_path / "truncated.zip"))
     nested = rewrite(saved / "agent.zip", tmp_path / "nested.zip")
     with zipfile.ZipFile(nested, "a") as archive:
         archive.writestr("data", b"[" * 100_000 + b"]" * 100_000)  # a second "data": the zip's directory names the last
-    with pytest.raises(SavedFileError, match="nested.zip: its 'data' entry is not JSON"):
+    with pytest.raises(SavedFileError, match=r"nested\.zip: its .data. entry is not JSON"):
         RegularizedMPC.load(nested)
 
 

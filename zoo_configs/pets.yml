@@ -4,9 +4,14 @@
 #
 #   regmpc zoo train --algo pets --env regmpc/CartpoleSwingup-v0 -conf zoo_configs/pets.yml
 
+# For an id without an entry of its own: small enough that 10 000 steps of a small task (Pendulum-v1)
+# take minutes on 2 cores, not hours (BENCHMARKS.md, "The default entry"); the paper's settings are the entries below.
 default:
   n_timesteps: !!float 1e4
   policy: MlpPolicy
+  planner_kwargs: {population_size: 100, n_elites: 10, iterations: 3}
+  horizon: 15
+  n_particles: 5
 
 regmpc/CartpoleSwingup-v0:
   n_timesteps: !!float 1e4

@@ -7,10 +7,15 @@
 #
 #   regmpc zoo train --algo regmpc --env regmpc/CartpoleSwingup-v0 -conf zoo_configs/regmpc.yml
 
+# For an id without an entry of its own: small enough that 10 000 steps of a small task (Pendulum-v1)
+# take minutes on 2 cores, not hours (BENCHMARKS.md, "The default entry"); the paper's settings are the entries below.
 default:
   n_timesteps: !!float 1e4
   policy: MlpPolicy
   planner: cem
+  planner_kwargs: {population_size: 100, n_elites: 10, iterations: 3}
+  horizon: 15
+  model_epochs: 20
 
 regmpc/CartpoleSwingup-v0:   # 50 episodes of 200 steps
   n_timesteps: !!float 1e4

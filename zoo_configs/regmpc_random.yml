@@ -5,10 +5,15 @@
 #
 #   regmpc zoo train --algo regmpc_random --env HalfCheetah-v5 -conf zoo_configs/regmpc_random.yml
 
+# For an id without an entry of its own: small enough that 10 000 steps of a small task (Pendulum-v1)
+# take minutes on 2 cores, not hours (BENCHMARKS.md, "The default entry"); the paper's settings are the entries below.
 default:
   n_timesteps: !!float 1e4
   policy: MlpPolicy
   planner: random
+  planner_kwargs: {population_size: 300}
+  horizon: 15
+  model_epochs: 20
 
 regmpc/CartpoleSwingup-v0:
   n_timesteps: !!float 1e4

@@ -31,6 +31,7 @@ import yaml
 
 from regmpc.common.archive import SavedFileError
 from regmpc.common.checks import is_integer
+from regmpc.common.configs import config_settings
 
 SB3_ALGORITHMS = ("sac", "td3", "ddpg")
 GRID_KEYS = {"seeds", "eval_episodes", "tasks", "agents"}
@@ -115,20 +116,6 @@ def known_algorithms() -> tuple[str, ...]:
     from regmpc.app.zoo import zoo_algorithms
 
     return (*zoo_algorithms(), *SB3_ALGORITHMS)
-
-
-def config_settings(algo: str, task: str) -> dict[str, Any]:
-    """The shipped zoo config's constructor settings for ``algo`` on ``task`` (empty without an entry)."""
-    from regmpc.app.zoo import ZOO_ONLY_KEYS, load_config, shipped_config
-
-    config = shipped_config(algo)
-    if config is None:
-        return {}
-    try:
-        entry = load_config(config, task)
-    except ValueError:
-        return {}
-    return {key: value for key, value in entry.items() if key not in ZOO_ONLY_KEYS}
 
 
 def load_grid(path: str | pathlib.Path) -> list[RunSpec]:

@@ -178,8 +178,13 @@ def report(
 ) -> pathlib.Path:
     """Write ``report.md`` and ``curves.png`` of the runs of one or more campaign folders (agents of
     the same name on the same task pooled; runs of an earlier config apart, see :func:`read_runs`)
-    into ``destination`` (default: the first folder); return the markdown's path."""
+    into ``destination`` (default: the first folder); return the markdown's path.
+
+    :raises ValueError: rliable (the zoo extra) is not installed, or a folder is not there."""
+    from regmpc.app.zoo import require_extra
     from regmpc.common.figures import new_figure, save_figure
+
+    require_extra("rliable", "zoo", "regmpc bench report")
 
     folders = [pathlib.Path(folder) for folder in campaigns]
     for folder in folders:

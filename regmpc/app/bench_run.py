@@ -42,7 +42,9 @@ from regmpc.app.bench_checkpoint import (
 from regmpc.app.bench_files import move_aside, read_result, run_lock
 from regmpc.app.bench_grid import RunSpec, changed_fields, load_grid, run_record
 from regmpc.common.archive import SavedFileError, atomic_destination
+from regmpc.common.configs import with_action_noise
 from regmpc.common.cpu import cpuinfo_field
+from regmpc.common.mujoco_log import route_mujoco_warnings
 from regmpc.models.frozen import resolve_planning_dtype
 
 RESULT = "result.json"
@@ -128,27 +130,14 @@ def changed_since_run(out: pathlib.Path, spec: RunSpec) -> list[str]:
     return changed_fields(recorded, spec)
 
 
-def action_noise(noise_type: str, noise_std: float, n_actions: int) -> Any:
-    """The zoo's ``noise_type`` / ``noise_std`` as SB3's action noise."""
-    from stable_baselines3.common.noise import NormalActionNoise, OrnsteinUhlenbeckActionNoise
-
-    kinds = {"normal": NormalActionNoise, "ornstein-uhlenbeck": OrnsteinUhlenbeckActionNoise}
-    if noise_type not in kinds:
-        raise ValueError(f"noise_type must be one of {', '.join(kinds)}, got {noise_type!r}.")
-    return kinds[noise_type](np.zeros(n_actions), noise_std * np.ones(n_actions))
-
-
 def make_agent(spec: RunSpec, env: gym.Env) -> Any:
     """The run's agent: a regmpc algorithm of the zoo bridge, or SB3's SAC, TD3 or DDPG."""
     import stable_baselines3
 
     from regmpc.app.zoo import zoo_algorithms
 
-    settings = copy.deepcopy(spec.settings)  # SB3 writes into policy_kwargs; YAML anchors share dicts between agents
-    noise_type, noise_std = settings.pop("noise_type", None), settings.pop("noise_std", 0.1)
-    if noise_type is not None:
-        assert isinstance(env.action_space, gym.spaces.Box)
-        settings["action_noise"] = action_noise(noise_type, noise_std, int(np.prod(env.action_space.shape)))
+    # SB3 writes into policy_kwargs; YAML anchors share dicts between agents
+    settings = with_action_noise(copy.deepcopy(spec.settings), int(np.prod(env.action_space.shape)))  # type: ignore[arg-type]
     algorithms = zoo_algorithms()
     if spec.algo in algorithms:
         cls, planner = algorithms[spec.algo]
@@ -177,6 +166,7 @@ def execute(spec: RunSpec, out: pathlib.Path, threads: int, checkpoint_every_s: 
     from regmpc.version import __version__
 
     torch.set_num_threads(threads)
+    route_mujoco_warnings()
     folder = run_folder(out, spec)
     resumed = resume(out, spec)
     if resumed is None:

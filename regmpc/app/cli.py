@@ -22,6 +22,7 @@ from regmpc.app.commands import (
     command_train,
     command_zoo,
 )
+from regmpc.common.mujoco_log import route_mujoco_warnings
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -87,7 +88,12 @@ def build_parser() -> argparse.ArgumentParser:
     zoo.add_argument("zoo_arguments", nargs=argparse.REMAINDER, help="passed to rl_zoo3 unchanged")
     zoo.set_defaults(run=command_zoo)
 
-    plot = commands.add_parser("plot", help="learning curves from zoo logs, or imagination vs reality of a saved agent")
+    plot = commands.add_parser(
+        "plot",
+        help="figures: curves (learning curves from zoo logs), imagination (imagined vs real rewards of a saved agent), "
+        "optimisation (imagined vs real return while CEM and Adam optimise, Fig. 3), diagnostics (per-episode model, "
+        "reward, penalty and planner measures)",
+    )
     figures = plot.add_subparsers(dest="figure", required=True)
     curves = figures.add_parser("curves", help="mean and spread over seeds of several algorithms' returns")
     curves.add_argument("--log-folder", default="logs")
@@ -172,6 +178,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     if "DISPLAY" not in os.environ:
         os.environ.setdefault("MUJOCO_GL", "egl")  # headless MuJoCo rendering (videos) without a display
+    route_mujoco_warnings()
     parser = build_parser()
     args, unknown = parser.parse_known_args(argv)
     if unknown and args.command != "train":

@@ -103,7 +103,8 @@ def command_train(args: argparse.Namespace) -> None:
     """``regmpc zoo train`` with friendly defaults: the algorithm from ``--planner``, the shipped
     config, a table row per episode, checks before the first step, and a copy of the result at
     ``--save``. Every other zoo flag (``-params``, ``--eval-freq``, ...) passes through."""
-    from regmpc.app.zoo import load_config, require_extra, run_zoo, shipped_config, zoo_algorithms
+    from regmpc.app.zoo import require_extra, run_zoo, zoo_algorithms
+    from regmpc.common.configs import load_config, shipped_config
 
     algo = args.algo or ("regmpc" if args.planner in (None, "cem") else f"regmpc_{args.planner}")
     if algo not in zoo_algorithms():

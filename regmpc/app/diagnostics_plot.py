@@ -6,6 +6,7 @@ import pathlib
 from typing import Any
 
 import numpy as np
+from matplotlib import ticker
 
 from regmpc.common.figures import new_figure, save_figure
 from regmpc.regmpc.diagnostics import PREDICTION_STEPS
@@ -113,6 +114,8 @@ def plot_diagnostics(history: list[dict[str, Any]], path: str | pathlib.Path, ti
             axis.set_yscale("log")
         elif name.startswith("planner"):
             axis.set_yscale("symlog", linthresh=1.0)  # the first planned episode's gain dwarfs the rest
+            axis.yaxis.set_major_locator(ticker.SymmetricalLogLocator(linthresh=1.0, base=10, subs=(1.0, 3.0)))
+            axis.yaxis.set_major_formatter(ticker.FuncFormatter(lambda value, _: f"{value:g}"))  # not -10^0
             axis.axhline(0.0, color="grey", linewidth=0.5)
         axis.set_title(name, fontsize=10)
         axis.set_xlabel("training episode")
@@ -121,6 +124,9 @@ def plot_diagnostics(history: list[dict[str, Any]], path: str | pathlib.Path, ti
             axis.legend(fontsize=7)
         else:
             axis.text(0.5, 0.5, "not measured in this run", ha="center", va="center", transform=axis.transAxes)
+    for axis in axes.ravel():
+        axis.xaxis.set_major_locator(ticker.MaxNLocator(integer=True))  # episodes, not 1.5
+    axes[0, 3].yaxis.set_major_locator(ticker.MaxNLocator(integer=True))  # observation indices
     figure.suptitle(title, fontsize=11)
     figure.tight_layout()
     return save_figure(figure, path)

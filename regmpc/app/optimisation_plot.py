@@ -68,7 +68,7 @@ class OptimisationTrace:
 def shipped_planners(env_id: str, iterations: int) -> dict[str, tuple[str, dict[str, Any]]]:
     """CEM and Adam with the shipped zoo configs' planner settings for ``env_id`` (``regmpc`` and
     ``regmpc_adam``; the planners' defaults where a config has no entry), run for ``iterations``."""
-    from regmpc.app.bench_grid import config_settings
+    from regmpc.common.configs import config_settings
 
     if iterations < 1:
         raise ValueError(f"--iterations must be at least 1, got {iterations}.")

@@ -61,7 +61,8 @@ def plot_learning_curves(
         for axis, transform in zip(axes[0], (lambda r: r, np.maximum.accumulate)):
             values = np.array([np.interp(grid, steps, transform(returns)) for steps, returns in runs])
             runs_label = f"{len(runs)} seeds, min-max band" if len(runs) > 1 else "1 seed: no spread band"
-            axis.plot(grid, values.mean(0), label=f"{label} ({runs_label})")
+            marker = "o" if end <= grid[0] else None  # one evaluation each: a point, not a line of no length
+            axis.plot(grid, values.mean(0), marker=marker, label=f"{label} ({runs_label})")
             axis.fill_between(grid, values.min(0), values.max(0), alpha=0.2)
     for axis, name in zip(axes[0], ("return", "best return so far")):
         for label, value in (references or {}).items():

@@ -9,11 +9,11 @@ dict when the parser is built, so the algorithms are inserted there before the z
 
 from __future__ import annotations
 
-import pathlib
 import runpy
 import sys
 from typing import Any
 
+from regmpc.common.configs import shipped_config
 from regmpc.common.parts import accepted_keywords
 from regmpc.models import REGULARIZERS
 from regmpc.pets import PETS
@@ -31,37 +31,8 @@ def zoo_algorithms() -> dict[str, tuple[type[RegularizedMPC], str]]:
 
 
 ZOO_COMMANDS = ("train", "enjoy", "record-video", "plots")
-# Keys of a zoo YAML entry that configure the experiment, not the algorithm's constructor.
-ZOO_ONLY_KEYS = ("n_timesteps", "n_envs", "normalize", "env_wrapper", "callback", "env_kwargs", "frame_stack", "policy")
 NESTED = ("planner_kwargs", "regularizer_kwargs")
 _trial_config: dict[str, Any] = {}  # the hyperparameters of the trial being sampled (see register_with_zoo)
-
-
-def load_config(path: str | pathlib.Path, env_id: str) -> dict[str, Any]:
-    """The hyperparameters of ``env_id`` (or the ``default`` entry) in an rl-zoo-style YAML file.
-
-    :raises FileNotFoundError: no such file. :raises ValueError: neither key is in the file.
-    """
-    import yaml
-
-    path = pathlib.Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"No config file {path}.")
-    try:
-        entries = yaml.safe_load(path.read_text()) or {}
-    except yaml.YAMLError as error:
-        raise ValueError(f"{path} is not valid YAML: {' '.join(str(error).split())}") from error
-    if not isinstance(entries, dict):
-        raise ValueError(f"{path} must map environment ids to settings; it holds a {type(entries).__name__}.")
-    for key in (env_id, "default"):
-        if key in entries:
-            entry = entries[key]
-            if not isinstance(entry, dict):
-                raise ValueError(
-                    f"{path}: the entry {key!r} must be a mapping of settings, got {type(entry).__name__} {entry!r}."
-                )
-            return dict(entry)
-    raise ValueError(f"{path} has no entry for {env_id} and no 'default' entry; it has: {', '.join(map(str, entries))}.")
 
 
 class _Prefixed:
@@ -140,14 +111,6 @@ def register_with_zoo() -> None:
 
         objective_keeping_config.keeps_config = True  # type: ignore[attr-defined]
         ExperimentManager.objective = objective_keeping_config  # type: ignore[method-assign]
-
-
-def shipped_config(algo: str) -> pathlib.Path | None:
-    """The YAML this package ships for zoo algorithm ``algo`` (``regmpc.zoo_configs/<algo>.yml``), or None."""
-    from importlib import resources
-
-    path = pathlib.Path(str(resources.files("regmpc.zoo_configs").joinpath(f"{algo}.yml")))
-    return path if path.is_file() else None
 
 
 def require_extra(module: str, extra: str, what: str) -> None:

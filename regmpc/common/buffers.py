@@ -135,12 +135,17 @@ class EpisodeReplayBuffer(ReplayBuffer):
 _ARRAYS = ("observations", "next_observations", "actions", "rewards", "dones", "timeouts")
 
 
+def buffer_path(path: str | pathlib.Path) -> pathlib.Path:
+    """Where a buffer for ``path`` is (or goes): ``.npz`` added to a path without suffix, and put in
+    place of SB3's ``.pkl`` (CheckpointCallback's name), which would promise a pickle."""
+    path = pathlib.Path(path)
+    return path.with_suffix(".npz") if path.suffix in ("", ".pkl") else path
+
+
 def save_buffer(buffer: EpisodeReplayBuffer, path: str | pathlib.Path) -> pathlib.Path:
     """Write the stored steps of ``buffer`` as a NumPy ``.npz`` (no pickle), atomically: an
-    interrupted save leaves an existing file at ``path`` intact. ``.npz`` is added to a path without suffix."""
-    destination = pathlib.Path(path)
-    if destination.suffix == "":
-        destination = destination.with_suffix(".npz")
+    interrupted save leaves an existing file at ``path`` intact. Written at :func:`buffer_path` of ``path``."""
+    destination = buffer_path(path)
     rows = buffer.buffer_size if buffer.full else buffer.pos
     arrays = {name: getattr(buffer, name)[:rows] for name in _ARRAYS}
     meta = {

@@ -27,7 +27,18 @@ def evaluate(
     agent: Any, env: gym.Env, episodes: int, seed: int, progress: bool = True, deterministic: bool = True
 ) -> list[float]:
     """Returns of ``episodes`` episodes of ``agent`` on ``env`` (``predict(deterministic=...)``), episode
-    k from ``reset(seed=seed + k)``."""
+    k from ``reset(seed=seed + k)``.
+
+    :raises ValueError: the agent was made for other observation or action spaces than ``env``'s.
+    """
+    for kind in ("observation", "action"):
+        own, given = getattr(agent, f"{kind}_space", None), getattr(env, f"{kind}_space")
+        if own is not None and own != given:
+            name = env.spec.id if env.spec is not None else "the environment"
+            raise ValueError(
+                f"The agent was made for the {kind} space {own}; {name} has {given}: evaluate it on the environment "
+                "it was trained on (or one with the same spaces)."
+            )
     from stable_baselines3.common.evaluation import evaluate_policy
     from stable_baselines3.common.vec_env import DummyVecEnv
 

@@ -27,6 +27,10 @@ class PETS(RegularizedMPC):
     Every other keyword is RegularizedMPC's.
     """
 
+    @classmethod
+    def config_name(cls, planner: str) -> str:
+        return "pets" if planner == "cem" else f"pets_{planner}"
+
     def __init__(
         self,
         policy: str | type[MPCPolicy] | GymEnv = "MlpPolicy",

@@ -49,9 +49,10 @@ class CEMPlanner(Planner):
         min_variance: float = 1e-3,
         initial_std: float | None = None,
     ) -> None:
-        if population_size < 1 or not 1 <= n_elites <= population_size:
+        if population_size < 2 or not 1 <= n_elites < population_size:
             raise ValueError(
-                f"CEM needs population_size >= 1 and 1 <= n_elites <= population_size, got {population_size} and {n_elites}."
+                f"CEM needs population_size >= 2 and 1 <= n_elites < population_size (elites as many as the "
+                f"population would select nothing), got {population_size} and {n_elites}."
             )
         if iterations < 1:
             raise ValueError(f"CEM needs at least one iteration, got iterations={iterations}.")

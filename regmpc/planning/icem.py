@@ -50,9 +50,10 @@ class ICEMPlanner(Planner):
         momentum: float = 0.1,
         initial_std: float = 0.5,
     ) -> None:
-        if population_size < 1 or not 1 <= n_elites <= population_size:
+        if population_size < 2 or not 1 <= n_elites < population_size:
             raise ValueError(
-                f"iCEM needs population_size >= 1 and 1 <= n_elites <= population_size, got {population_size} and {n_elites}."
+                f"iCEM needs population_size >= 2 and 1 <= n_elites < population_size (elites as many as the "
+                f"population would select nothing), got {population_size} and {n_elites}."
             )
         if iterations < 1 or decay < 1.0 or not 0.0 <= keep_elites <= 1.0 or beta < 0.0:
             raise ValueError(

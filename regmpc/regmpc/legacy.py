@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.noise import NormalActionNoise
 
+from regmpc.common.callers import user_stacklevel
 from regmpc.common.parts import accepted_keywords
 from regmpc.models import DYNAMICS, REGULARIZERS
 from regmpc.planning import planner_class, planner_settings
@@ -69,7 +70,7 @@ def translate_settings(settings: dict[str, Any], warn: bool = True) -> dict[str,
             f"regmpc 0.1 settings {', '.join(given)} are deprecated: pass planner_kwargs, regularizer_kwargs and "
             "dynamics_kwargs, action_noise (see README, 'Hyperparameters'). They were translated this time.",
             DeprecationWarning,
-            stacklevel=4,
+            stacklevel=user_stacklevel(),
         )
     settings = dict(settings)
     planner = settings.get("planner", "cem")

@@ -5,9 +5,12 @@ Boney et al., "Regularizing Trajectory Optimization with Denoising Autoencoders"
 
 from __future__ import annotations
 
+import inspect
+import logging
 import warnings
 from typing import Any, ClassVar, TypeVar
 
+import gymnasium as gym
 import numpy as np
 import torch
 from gymnasium import spaces
@@ -20,8 +23,11 @@ from stable_baselines3.common.vec_env import VecEnv
 from regmpc.common.archive import ARCHIVE_MARKER
 from regmpc.common.buffers import EpisodeReplayBuffer
 from regmpc.common.checks import LIMITS, check_integer, check_number
+from regmpc.common.configs import config_settings, has_own_entry, shipped_config, with_action_noise
+from regmpc.common.mujoco_log import route_mujoco_warnings
 from regmpc.common.parts import accepted_keywords, unknown_keywords
 from regmpc.common.rewards import RewardSpec, known_reward, named_reward
+from regmpc.planning import planner_names
 from regmpc.regmpc.episode_record import EpisodeRecord
 from regmpc.regmpc.legacy import LEGACY_NAMES, translate_agent_attributes
 from regmpc.regmpc.policies import MPCPolicy, MPCSettings
@@ -31,6 +37,8 @@ from regmpc.version import __version__
 SelfRegularizedMPC = TypeVar("SelfRegularizedMPC", bound="RegularizedMPC")
 
 DEFAULT_EPISODE_LENGTH = 1000
+logger = logging.getLogger("regmpc")
+_HINTED: set[tuple[str, str]] = set()  # (algorithm, env id) pairs told of their shipped settings in this process
 
 
 class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: ignore[misc]  # save/load: another format than SB3's
@@ -95,6 +103,36 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
     policy: MPCPolicy
     replay_buffer: EpisodeReplayBuffer | None  # type: ignore[assignment]
 
+    @classmethod
+    def config_name(cls, planner: str) -> str:
+        """The shipped zoo config (and rl_zoo3 algorithm) of this class planning with ``planner``:
+        ``regmpc`` for CEM, ``regmpc_<planner>`` for the others."""
+        return "regmpc" if planner == "cem" else f"regmpc_{planner}"
+
+    @classmethod
+    def from_config(
+        cls: type[SelfRegularizedMPC], env: GymEnv | str, planner: str = "cem", **kwargs: Any
+    ) -> SelfRegularizedMPC:
+        """The agent with the shipped, tuned settings for ``env``: the entry for its id in the zoo
+        config of ``planner`` (``zoo_configs/<config_name(planner)>.yml``; its ``default`` entry for
+        an id without one), with ``kwargs`` replacing any of them.
+
+        ``RegularizedMPC.from_config("HalfCheetah-v5", planner="adam").learn(10_000)`` is the
+        configuration of the README's results.
+
+        :param env: an environment id, a gymnasium.Env or a VecEnv (looked up by its spec's id).
+        :param planner: which shipped config: "cem", "adam", "mppi", "icem" or "random".
+        :raises ValueError: no config is shipped for ``planner``.
+        """
+        algo = cls.config_name(planner)
+        if shipped_config(algo) is None:
+            raise ValueError(f"regmpc ships no {cls.__name__} config for planner {planner!r} (no zoo_configs/{algo}.yml).")
+        if isinstance(env, str):
+            env = gym.make(env)
+        env_id = _spec_id(env)
+        settings = with_action_noise(config_settings(algo, env_id or "default"), int(np.prod(env.action_space.shape or ())))
+        return cls(env, **{**settings, **kwargs})
+
     def __init__(
         self,
         policy: str | type[MPCPolicy] | GymEnv = "MlpPolicy",
@@ -134,6 +172,11 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
         if unknown:
             accepted = [name for name in accepted_keywords(RegularizedMPC, ("self", "policy")) if name[0] != "_"]
             raise TypeError(f"{type(self).__name__} got unexpected keyword argument(s) {unknown_keywords(unknown, accepted)}")
+        given = locals()
+        bare = not legacy_settings and all(
+            given[name] is default or (type(given[name]) is type(default) and given[name] == default)
+            for name, default in _TUNED_DEFAULTS.items()
+        )
         MPCSettings(  # refuses a planning setting that cannot work before anything is made
             planner,
             planner_kwargs,
@@ -165,6 +208,8 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
         is_policy = policy in self.policy_aliases if isinstance(policy, str) else isinstance(policy, type)
         if env is None and not is_policy:
             policy, env = "MlpPolicy", policy  # RegularizedMPC("HalfCheetah-v5") or RegularizedMPC(env)
+        if isinstance(env, str):
+            route_mujoco_warnings()  # SB3 makes it: a MuJoCo model's deprecations would be printed and logged to a file
         if env is None and _init_setup_model:
             raise ValueError("RegularizedMPC needs an environment: an id such as 'Pendulum-v1', a gymnasium.Env or a VecEnv.")
         super().__init__(
@@ -235,8 +280,24 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
                 )
         if _init_setup_model:
             self._setup_model()
+            if bare and self.env_id is not None:
+                self._hint_shipped_config(self.env_id)
 
     # ----------------------------------------------------------------------------- setup
+    def _hint_shipped_config(self, env_id: str) -> None:
+        """Say once per process that an id built with the defaults has tuned settings shipped for it."""
+        planners = [name for name in planner_names() if has_own_entry(self.config_name(name), env_id)]
+        if not planners or (self.algorithm, env_id) in _HINTED:
+            return
+        _HINTED.add((self.algorithm, env_id))
+        routes = " or ".join(f"{self.algorithm}.from_config({env_id!r}, planner={name!r})" for name in planners)
+        logger.warning(
+            "%s on %s was built with the generic defaults; the settings tuned for it are shipped: %s.",
+            self.algorithm,
+            env_id,
+            routes,
+        )
+
     def _use_reward(self, spec: RewardSpec, termination_fn: Any) -> None:
         self.reward_fn = spec.reward_fn
         self.reward_origin = {"reward_fn": spec.origin}
@@ -451,3 +512,18 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
         if action_noise is not None and self.n_model_fits > 0:  # exploration around the plan
             scaled_actions = np.clip(scaled_actions + action_noise(), -1.0, 1.0)
         return self.policy.unscale_action(scaled_actions), scaled_actions
+
+
+def _spec_id(env: Any) -> str | None:
+    """The Gymnasium id of ``env`` (a gymnasium.Env or a VecEnv's first env), or None."""
+    spec = env.get_attr("spec", [0])[0] if isinstance(env, VecEnv) else getattr(env, "spec", None)
+    return spec.id if spec is not None else None
+
+
+# Settings whose constructor defaults are the generic ones a shipped config replaces (the "bare" constructor).
+_TUNED_DEFAULTS = {
+    name: parameter.default
+    for name, parameter in inspect.signature(RegularizedMPC.__init__).parameters.items()
+    if parameter.default is not inspect.Parameter.empty
+    and name not in ("env", "policy", "verbose", "seed", "device", "tensorboard_log", "stats_window_size", "_init_setup_model")
+}

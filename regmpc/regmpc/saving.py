@@ -16,6 +16,7 @@ import torch
 from gymnasium import spaces
 from stable_baselines3.common.noise import ActionNoise, NormalActionNoise
 from stable_baselines3.common.type_aliases import GymEnv
+from stable_baselines3.common.utils import get_system_info
 
 from regmpc.common.archive import (
     ARCHIVE_MARKER,
@@ -29,7 +30,7 @@ from regmpc.common.archive import (
     to_json,
     write_archive,
 )
-from regmpc.common.buffers import EpisodeReplayBuffer, load_buffer, save_buffer
+from regmpc.common.buffers import EpisodeReplayBuffer, buffer_path, load_buffer, save_buffer
 from regmpc.common.checks import LIMITS, check_integer
 from regmpc.common.rewards import find_registered, get_reward_spec
 from regmpc.regmpc.legacy import moved_objects
@@ -107,6 +108,7 @@ def write_agent(agent: Any, path: str | pathlib.Path) -> pathlib.Path:
         "functions": functions,
         "progress": {name: to_json(getattr(agent, name)) for name in PROGRESS},
         "pickled": sorted(pickled),
+        "system_info": get_system_info(print_info=False)[0],  # what load(print_system_info=True) shows beside today's
     }
     return write_archive(path, data, {"policy": agent.policy.state_dict()}, pickled)
 
@@ -213,7 +215,12 @@ def _read_data(data: dict[str, Any], custom_objects: dict[str, Any]) -> dict[str
 
     :raises ValueError: a key the format does not define, or a value of the wrong form.
     """
-    _check_keys("data", data, (*DATA_KEYS, "progress", "pickled"), DATA_KEYS)
+    _check_keys("data", data, (*DATA_KEYS, "progress", "pickled", "system_info"), DATA_KEYS)
+    system_info = data.get("system_info", {})
+    if not (
+        isinstance(system_info, dict) and len(system_info) <= 100 and all(isinstance(v, str) for v in system_info.values())
+    ):
+        raise ValueError("its system_info is not an object of strings")
     settings = _check_keys("settings", data["settings"], SETTINGS)
     progress = _check_keys("progress", data.get("progress", {}), PROGRESS)
     functions = _check_keys("functions", data["functions"], FUNCTIONS)
@@ -319,6 +326,17 @@ def read_agent(
     return agent
 
 
+def print_system_infos(saved: Any) -> None:
+    """SB3's ``print_system_info``: this machine's versions, then those the archive was saved with."""
+    print("== CURRENT SYSTEM INFO ==")
+    get_system_info(print_info=True)
+    print("== SAVED MODEL SYSTEM INFO ==")
+    if not isinstance(saved, dict):
+        print("(not saved: an archive of regmpc 0.5.4 or earlier)")
+        return
+    print("\n".join(f"- {key}: {value!s:.200}" for key, value in saved.items()))
+
+
 Agent = TypeVar("Agent", bound="AgentArchive")
 
 
@@ -335,7 +353,9 @@ class AgentArchive:
 
     def save_replay_buffer(self, path: str | pathlib.Path | io.BufferedIOBase) -> None:  # type: ignore[override]
         """Save the replay buffer as a NumPy ``.npz`` of its arrays (no pickle), atomically: an
-        interrupted save leaves the previous file intact. ``.npz`` is added to a path without suffix."""
+        interrupted save leaves the previous file intact. ``.npz`` is added to a path without suffix
+        and replaces SB3's ``.pkl`` (CheckpointCallback's ``..._replay_buffer_N_steps.pkl``), which
+        would promise a pickle; ``load_replay_buffer`` given the ``.pkl`` name finds it."""
         if self.replay_buffer is None:
             raise ValueError("This agent has no replay buffer yet: it is made by learn().")
         if isinstance(path, io.BufferedIOBase):
@@ -357,8 +377,8 @@ class AgentArchive:
             super().load_replay_buffer(candidate, truncate_last_traj)  # type: ignore[misc]
             assert isinstance(self.replay_buffer, EpisodeReplayBuffer)
         else:
-            if not candidate.exists() and candidate.suffix == "":
-                candidate = candidate.with_suffix(".npz")
+            if not candidate.exists():
+                candidate = buffer_path(candidate)  # the .npz saved for a name without suffix or with SB3's .pkl
             assert isinstance(self.observation_space, spaces.Box) and isinstance(self.action_space, spaces.Box)
             self.replay_buffer = load_buffer(candidate, self.observation_space, self.action_space, self.n_envs, self.device)
         buffer = self.replay_buffer
@@ -403,6 +423,8 @@ class AgentArchive:
         """
         archive, data = read_agent_data(path, cls.__name__)
         if is_agent_archive(data):
+            if print_system_info:
+                print_system_infos(data.get("system_info"))
             return read_agent(cls, archive, data, env, device, trusted, custom_objects or {}, kwargs)
         if not trusted:
             raise ValueError(

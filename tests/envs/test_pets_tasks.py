@@ -144,6 +144,12 @@ def test_models_ship_inside_the_wheel_of_the_package_version(tmp_path):
     wheel, target = build_and_unpack_wheel(tmp_path)
     assert wheel.name.startswith(f"regmpc-{__version__}-")  # the metadata reads regmpc/version.py: one version
     names = zipfile.ZipFile(wheel).namelist()
+    (metadata,) = [name for name in names if name.endswith(".dist-info/METADATA")]
+    lines = zipfile.ZipFile(wheel).read(metadata).decode().splitlines()
+    assert "License-Expression: MIT" in lines and "License-File: LICENSE" in lines  # PEP 639
+    assert "Requires-Dist: cloudpickle" in lines  # imported by regmpc.common.archive
+    assert any(line.startswith("Requires-Dist: pygame-ce") and "zoo" in line for line in lines)
+    assert not any(line.startswith("Requires-Dist: pygame;") or line.startswith("Requires-Dist: pygame ") for line in lines)
     for asset in ("ant_gear30.xml", "cartpole_swingup.xml", "reacher7dof.xml", "pusher7dof.xml", "pusher7dof_v1.xml"):
         assert f"regmpc_envs/assets/{asset}" in names
     script = (

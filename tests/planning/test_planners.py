@@ -4,7 +4,15 @@ import pytest
 import torch
 
 from regmpc.models import DenoisingAutoencoder, GaussianDensity, StatelessStep
-from regmpc.planning import AdamPlanner, CEMPlanner, ICEMPlanner, MPPIPlanner, RandomShootingPlanner, TrajectoryObjective
+from regmpc.planning import (
+    AdamPlanner,
+    CEMPlanner,
+    ICEMPlanner,
+    MPPIPlanner,
+    RandomShootingPlanner,
+    TrajectoryObjective,
+    make_planner,
+)
 from regmpc.planning.mppi import mppi_weights
 
 LOW, HIGH = -torch.ones(1), torch.ones(1)
@@ -209,3 +217,9 @@ def test_cems_iterations_never_read_a_value_back_from_the_device(monkeypatch):
     planner = CEMPlanner(population_size=20, n_elites=4, iterations=3)
     plan, info = planner.plan(lambda a: (-(a**2).sum((-1, -2)), {}), torch.zeros(1, 5, 2, device="meta"), low, high)
     assert plan.device.type == "meta" and info["iteration_best"].shape == (3, 1)  # no early stop off the CPU
+
+
+@pytest.mark.parametrize("planner", ["cem", "icem"])
+def test_elites_as_many_as_the_population_are_refused(planner):
+    with pytest.raises(ValueError, match=r"1 <= n_elites < population_size \(elites as many as the population would select"):
+        make_planner(planner, dict(population_size=10, n_elites=10))
