@@ -273,5 +273,7 @@ def test_the_report_without_rliable_names_the_extra(tmp_path, monkeypatch):
 
     find_spec = importlib.util.find_spec
     monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "rliable" else find_spec(name, *a))
-    with pytest.raises(ValueError, match=r"regmpc bench report needs rliable, which is not installed: pip install 'regmpc\[zoo\]'"):
+    with pytest.raises(
+        ValueError, match=r"regmpc bench report needs rliable, which is not installed: pip install 'regmpc\[zoo\]'"
+    ):
         report([tmp_path])

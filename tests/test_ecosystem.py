@@ -204,7 +204,9 @@ def test_plot_help_names_every_figure(capsys):
 
 
 def test_making_half_cheetah_prints_no_mujoco_deprecation_and_writes_no_log_file(tmp_path):
-    script = "from regmpc import RegularizedMPC; RegularizedMPC('HalfCheetah-v5', horizon=5).predict(__import__('numpy').zeros(17))"
+    script = (
+        "from regmpc import RegularizedMPC; RegularizedMPC('HalfCheetah-v5', horizon=5).predict(__import__('numpy').zeros(17))"
+    )
     result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=tmp_path)
     assert result.returncode == 0, result.stderr[-2000:]
     assert "settotalmass" not in result.stdout + result.stderr and not (tmp_path / "MUJOCO_LOG.TXT").exists()
