@@ -319,3 +319,23 @@ def test_a_registered_reward_is_chosen_by_name_and_saved_by_reference(tmp_path):
     assert RegularizedMPC.load(tmp_path / "agent").reward_fn is half_cheetah_upright_reward
     with pytest.raises(ValueError, match=r"'HalfCheetah-v5/uprite' names no registered reward; the registered ones are .*Ant"):
         RegularizedMPC("HalfCheetah-v5", reward_fn="HalfCheetah-v5/uprite")
+
+
+@pytest.mark.parametrize("verbose", [1, 2])
+def test_training_prints_a_row_per_episode_and_sb3s_table_only_at_verbose_2(verbose, capsys):
+    agent = RegularizedMPC(short_pendulum(), **tiny(), verbose=verbose, seed=0)
+    agent.learn(150)
+    said = capsys.readouterr().out.splitlines()
+    rows = [line for line in said if line.split() and line.split()[0].isdigit()]
+    assert [row.split()[:2] for row in rows] == [["1", "50"], ["2", "100"], ["3", "150"]]
+    assert sum("imagined(H)" in line for line in said) == 1  # one header
+    assert any("rollout/" in line for line in said) == (verbose == 2)
+
+
+def test_a_progress_bar_shows_the_fits_too(monkeypatch):
+    agent = RegularizedMPC(short_pendulum(), **tiny(), seed=0)
+    fit, shown = agent.policy.fit, []
+    monkeypatch.setattr(agent.policy, "fit", lambda *a, progress=False, **k: shown.append(progress) or fit(*a, **k))
+    agent.learn(100, progress_bar=True)
+    agent.learn(50, reset_num_timesteps=False)
+    assert shown == [True, True, False]  # the step bar stands still while a fit runs: the fit draws its epochs

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import inspect
 import logging
+import sys
 import warnings
 from typing import Any, ClassVar, TypeVar
 
@@ -14,6 +15,7 @@ import gymnasium as gym
 import numpy as np
 import torch
 from gymnasium import spaces
+from stable_baselines3.common.logger import HumanOutputFormat
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
@@ -26,6 +28,7 @@ from regmpc.common.checks import LIMITS, check_integer, check_number
 from regmpc.common.configs import config_settings, has_own_entry, shipped_config, with_action_noise
 from regmpc.common.mujoco_log import route_mujoco_warnings
 from regmpc.common.parts import accepted_keywords, unknown_keywords
+from regmpc.common.reporting import EpisodeTable
 from regmpc.common.rewards import RewardSpec, known_reward, named_reward
 from regmpc.planning import planner_names
 from regmpc.regmpc.episode_record import EpisodeRecord
@@ -433,7 +436,9 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
 
         Random actions until the first fit (``learning_starts`` steps); then, after every episode,
         fit the model and regulariser on all data so far and play the next episode with MPC.
-        ``log_interval`` counts episodes.
+        ``log_interval`` counts episodes. With ``verbose=1`` a table row per episode is printed
+        (:class:`regmpc.common.reporting.EpisodeTable`), with ``verbose=2`` also SB3's logger table
+        and every fit's epochs; ``progress_bar=True`` shows the fits' epochs too.
         """
         check_integer("total_timesteps", total_timesteps, 0)
         if self.env is None:
@@ -442,9 +447,16 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
             )
         if self.replay_buffer is None:
             self.replay_buffer = self._make_replay_buffer()
+        if self.verbose >= 1 and not _has_callback(callback, EpisodeTable):
+            callback = [EpisodeTable(), *(callback if isinstance(callback, list) else [] if callback is None else [callback])]
         total_timesteps, callback = self._setup_learn(
             total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar
         )
+        if not self._custom_logger and self.verbose < 2:
+            # SB3 prints its whole logger table after every episode; the one row per episode above is what to read
+            # (the table: verbose=2; TensorBoard and CSV outputs are kept).
+            self._logger.output_formats = [output for output in self._logger.output_formats if not _is_stdout_table(output)]
+        self._fit_progress = progress_bar
         callback.on_training_start(locals(), globals())
         assert self.env is not None
         while self.num_timesteps < total_timesteps:
@@ -475,7 +487,7 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
             learning_rate=float(self.lr_schedule(self._current_progress_remaining)),
             regularizer_epochs=self.regularizer_epochs,
             val_fraction=self.model_val_fraction,
-            progress=self.verbose >= 2,
+            progress=self.verbose >= 2 or getattr(self, "_fit_progress", False),  # the fit moves, not the steps
         )
         self.policy.set_training_mode(False)
         self.n_model_fits += 1
@@ -527,3 +539,15 @@ _TUNED_DEFAULTS = {
     if parameter.default is not inspect.Parameter.empty
     and name not in ("env", "policy", "verbose", "seed", "device", "tensorboard_log", "stats_window_size", "_init_setup_model")
 }
+
+
+def _has_callback(callback: MaybeCallback, kind: type) -> bool:
+    """Whether ``callback`` (None, one, a list or a CallbackList, nested) holds one of ``kind``."""
+    if isinstance(callback, kind):
+        return True
+    children = callback if isinstance(callback, list) else getattr(callback, "callbacks", [])
+    return any(_has_callback(child, kind) for child in children)
+
+
+def _is_stdout_table(output: Any) -> bool:
+    return isinstance(output, HumanOutputFormat) and output.file is sys.stdout  # SB3's "stdout" format, made just now
