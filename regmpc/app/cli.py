@@ -17,6 +17,7 @@ from regmpc.app.commands import (
     command_bench,
     command_demo,
     command_evaluate,
+    command_hub,
     command_plot,
     command_reactor,
     command_train,
@@ -166,6 +167,22 @@ def build_parser() -> argparse.ArgumentParser:
     summary.add_argument("-o", "--output", help="folder for report.md and curves.png (default: the first campaign's)")
     summary.add_argument("--curve-episodes", type=int, help="draw only the first episodes of each curve")
     bench.set_defaults(run=command_bench)
+
+    hub = commands.add_parser("hub", help="share a saved agent on the Hugging Face Hub, or fetch one (the Zoo's layout)")
+    hub_commands = hub.add_subparsers(dest="hub_command", required=True)
+    hub_push = hub_commands.add_parser("push", help="package a saved agent with its model card and upload it")
+    hub_push.add_argument("path", help="saved RegularizedMPC or PETS agent (.zip)")
+    hub_push.add_argument("--env", required=True, help="the environment id it was trained on")
+    hub_push.add_argument("--repo-id", required=True, help="the Hub repository, e.g. you/regmpc_adam-HalfCheetah-v5")
+    hub_push.add_argument("--folder", help="where to build the repository (default: hub/<repo name>)")
+    hub_push.add_argument("--results", help="regmpc evaluate --json's file, for the model card")
+    hub_push.add_argument("--local-only", action="store_true", help="build the folder, do not upload")
+    hub_load = hub_commands.add_parser(
+        "load", help="fetch an agent from the Hub (or a folder in its layout) and check it loads"
+    )
+    hub_load.add_argument("source", help="repository id (user/name) or local folder")
+    hub_load.add_argument("-o", "--output", required=True, help="where to copy the agent (.zip)")
+    hub.set_defaults(run=command_hub)
 
     demo = commands.add_parser("demo", help="the main job on its embedded default (under 10 minutes on 2 cores)")
     demo.add_argument("--output", default="demo_output", help="folder for the agent, figures and summary")

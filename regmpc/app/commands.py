@@ -209,6 +209,27 @@ def command_evaluate(args: argparse.Namespace) -> None:
         print(f"wrote {args.json}")
 
 
+def command_hub(args: argparse.Namespace) -> None:
+    from regmpc.app import hub
+    from regmpc.common.archive import atomic_destination
+
+    if args.hub_command == "push":
+        folder = pathlib.Path(args.folder or pathlib.Path("hub") / args.repo_id.split("/")[-1])
+        results = json.loads(pathlib.Path(args.results).read_text()) if args.results else None
+        hub.package(args.path, args.env, args.repo_id, folder, results)
+        print(f"packaged {args.path} for {args.repo_id} in {folder}")
+        if not args.local_only:
+            print(f"uploaded to {hub.push(folder, args.repo_id)}")
+        return
+    output = pathlib.Path(args.output)
+    check_writable(output)
+    source = hub.agent_file(args.source)
+    hub.load_from_hub(source.parent)  # it loads as data, or the error says why
+    with atomic_destination(output) as temporary:
+        temporary.write_bytes(source.read_bytes())
+    print(f"saved {output} (from {args.source}); it loads without trust: regmpc evaluate {output} --env ...")
+
+
 def command_zoo(args: argparse.Namespace) -> None:
     from regmpc.app.zoo import run_zoo
 
