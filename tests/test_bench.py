@@ -277,3 +277,13 @@ def test_the_report_without_rliable_names_the_extra(tmp_path, monkeypatch):
         ValueError, match=r"regmpc bench report needs rliable, which is not installed: pip install 'regmpc\[zoo\]'"
     ):
         report([tmp_path])
+
+
+def test_a_report_of_named_agents_draws_and_tabulates_only_them(campaign, tmp_path, capsys):
+    out = tmp_path / "claim"
+    assert main(["bench", "report", str(campaign), "--agents", "cem_dae", "sac", "-o", str(out)]) == 0
+    rows = [line for line in (out / "report.md").read_text().splitlines() if line.startswith("| Pendulum-v1")]
+    assert [row.split("|")[2].strip() for row in rows] == ["cem_dae", "sac"]
+    assert "2 complete runs (2 of the 2 its grids name)" in (out / "report.md").read_text()
+    assert main(["bench", "report", str(campaign), "--agents", "nobody", "-o", str(out)]) == 2
+    assert "No runs of nobody" in capsys.readouterr().err

@@ -174,11 +174,16 @@ def same_runs_elsewhere(
 
 
 def report(
-    campaigns: Sequence[str | pathlib.Path], destination: str | pathlib.Path | None = None, curves_episodes: int | None = None
+    campaigns: Sequence[str | pathlib.Path],
+    destination: str | pathlib.Path | None = None,
+    curves_episodes: int | None = None,
+    agents: Sequence[str] | None = None,
 ) -> pathlib.Path:
     """Write ``report.md`` and ``curves.png`` of the runs of one or more campaign folders (agents of
     the same name on the same task pooled; runs of an earlier config apart, see :func:`read_runs`)
     into ``destination`` (default: the first folder); return the markdown's path.
+
+    :param agents: report only these agents (a claim's comparison: a figure a reader can tell apart).
 
     :raises ValueError: rliable (the zoo extra) is not installed, or a folder is not there."""
     from regmpc.app.zoo import require_extra
@@ -214,6 +219,16 @@ def report(
         groups.setdefault((spec.task, spec.agent), []).append(run)
         done.add((spec.task, spec.agent, spec.seed))
     missing = [spec for spec in missing if (spec.task, spec.agent, spec.seed) not in done]
+    if agents is not None:
+        unknown = sorted(set(agents) - {agent for _, agent in groups})
+        if unknown:
+            present = ", ".join(sorted({agent for _, agent in groups}))
+            raise ValueError(f"No runs of {', '.join(unknown)} in {', '.join(map(str, folders))}; its agents are {present}.")
+        groups = {key: runs for key, runs in groups.items() if key[1] in agents}
+        expected, missing = ([spec for spec in specs if spec.agent in agents] for specs in (expected, missing))
+        stand_ins = [(spec, run) for spec, run in stand_ins if spec.agent in agents]
+        earlier = [run_id for run_id in earlier if run_id.rsplit("/", 2)[1] in agents]
+        done = {key for key in done if key[1] in agents}
     failed = sorted(path.stem.replace("__", "/") for folder in folders for path in (folder / "failures").glob("*.json"))
     lines = [
         f"Campaign {', '.join(map(str, folders))}: {len(done)} complete runs"
