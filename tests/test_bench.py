@@ -287,3 +287,16 @@ def test_a_report_of_named_agents_draws_and_tabulates_only_them(campaign, tmp_pa
     assert "2 complete runs (2 of the 2 its grids name)" in (out / "report.md").read_text()
     assert main(["bench", "report", str(campaign), "--agents", "nobody", "-o", str(out)]) == 2
     assert "No runs of nobody" in capsys.readouterr().err
+    assert main(["bench", "report", str(campaign), "--tasks", "Ant-v5", "-o", str(out)]) == 2
+    assert "No runs of Ant-v5" in capsys.readouterr().err
+
+
+def test_a_report_regenerated_from_the_same_runs_prints_the_same_intervals():
+    import numpy as np
+
+    from regmpc.app.bench_report import curve_band, interval
+
+    scores = np.array([3519.0, 5098.0, 3637.0])
+    assert interval(scores) == interval(scores)
+    returns = np.array([[1.0, 2.0, 3.0], [2.0, 5.0, 1.0], [0.0, 1.0, 4.0]])
+    np.testing.assert_array_equal(curve_band(returns)[1], curve_band(returns)[1])

@@ -24,6 +24,7 @@ from regmpc.app.bench_run import RESULT
 from regmpc.common.archive import SavedFileError, atomic_destination
 
 BOOTSTRAP_REPS = 2000
+BOOTSTRAP_SEED = 0  # the resampling's own stream: a report regenerated from the same runs prints the same intervals
 EARLIER = " (earlier settings)"
 REPLAYED_UP_TO = (0, 5, 0)  # the last regmpc whose deterministic predict replayed the seed's draws at every step
 
@@ -124,15 +125,27 @@ def split_earlier(groups: dict[tuple[str, str], list[dict[str, Any]]]) -> dict[t
     return split
 
 
+@contextlib.contextmanager
+def _quiet_bootstrap() -> Iterator[None]:
+    """rliable hands its RandomState to arch, which calls that way of seeding deprecated (a FutureWarning per call)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FutureWarning)
+        yield
+
+
 def interval(scores: np.ndarray) -> tuple[float, float, float]:
     """IQM of ``scores`` (one per seed) and its 95% stratified-bootstrap interval (rliable)."""
     from rliable import library, metrics
 
     if len(scores) == 1:  # one seed: no spread to resample
         return float(scores[0]), float("nan"), float("nan")
-    point, bands = library.get_interval_estimates(
-        {"run": scores.reshape(-1, 1)}, lambda x: np.array([metrics.aggregate_iqm(x)]), reps=BOOTSTRAP_REPS
-    )
+    with _quiet_bootstrap():
+        point, bands = library.get_interval_estimates(
+            {"run": scores.reshape(-1, 1)},
+            lambda x: np.array([metrics.aggregate_iqm(x)]),
+            reps=BOOTSTRAP_REPS,
+            random_state=np.random.RandomState(BOOTSTRAP_SEED),
+        )
     return float(point["run"][0]), float(bands["run"][0, 0]), float(bands["run"][1, 0])
 
 
@@ -147,7 +160,10 @@ def curve_band(returns: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     def per_episode(x: np.ndarray) -> np.ndarray:
         return np.array([metrics.aggregate_mean(x[:, :, episode]) for episode in range(x.shape[-1])])
 
-    _, bands = library.get_interval_estimates({"run": returns[:, None, :]}, per_episode, reps=BOOTSTRAP_REPS)
+    with _quiet_bootstrap():
+        _, bands = library.get_interval_estimates(
+            {"run": returns[:, None, :]}, per_episode, reps=BOOTSTRAP_REPS, random_state=np.random.RandomState(BOOTSTRAP_SEED)
+        )
     return mean, bands["run"][0], bands["run"][1]
 
 
@@ -178,12 +194,14 @@ def report(
     destination: str | pathlib.Path | None = None,
     curves_episodes: int | None = None,
     agents: Sequence[str] | None = None,
+    tasks: Sequence[str] | None = None,
 ) -> pathlib.Path:
     """Write ``report.md`` and ``curves.png`` of the runs of one or more campaign folders (agents of
     the same name on the same task pooled; runs of an earlier config apart, see :func:`read_runs`)
     into ``destination`` (default: the first folder); return the markdown's path.
 
     :param agents: report only these agents (a claim's comparison: a figure a reader can tell apart).
+    :param tasks: report only these tasks.
 
     :raises ValueError: rliable (the zoo extra) is not installed, or a folder is not there."""
     from regmpc.app.zoo import require_extra
@@ -219,16 +237,20 @@ def report(
         groups.setdefault((spec.task, spec.agent), []).append(run)
         done.add((spec.task, spec.agent, spec.seed))
     missing = [spec for spec in missing if (spec.task, spec.agent, spec.seed) not in done]
-    if agents is not None:
-        unknown = sorted(set(agents) - {agent for _, agent in groups})
+    for wanted, field in ((agents, 1), (tasks, 0)):
+        if wanted is None:
+            continue
+        unknown = sorted(set(wanted) - {key[field] for key in groups})
         if unknown:
-            present = ", ".join(sorted({agent for _, agent in groups}))
-            raise ValueError(f"No runs of {', '.join(unknown)} in {', '.join(map(str, folders))}; its agents are {present}.")
-        groups = {key: runs for key, runs in groups.items() if key[1] in agents}
-        expected, missing = ([spec for spec in specs if spec.agent in agents] for specs in (expected, missing))
-        stand_ins = [(spec, run) for spec, run in stand_ins if spec.agent in agents]
-        earlier = [run_id for run_id in earlier if run_id.rsplit("/", 2)[1] in agents]
-        done = {key for key in done if key[1] in agents}
+            present = ", ".join(sorted({key[field] for key in groups}))
+            raise ValueError(f"No runs of {', '.join(unknown)} in {', '.join(map(str, folders))}; there are {present}.")
+        groups = {key: runs for key, runs in groups.items() if key[field] in wanted}
+        expected, missing = (
+            [spec for spec in specs if (spec.task, spec.agent)[field] in wanted] for specs in (expected, missing)
+        )
+        stand_ins = [(spec, run) for spec, run in stand_ins if (spec.task, spec.agent)[field] in wanted]
+        earlier = [run_id for run_id in earlier if (run_id.rsplit("/", 2)[0], run_id.rsplit("/", 2)[1])[field] in wanted]
+        done = {key for key in done if key[field] in wanted}
     failed = sorted(path.stem.replace("__", "/") for folder in folders for path in (folder / "failures").glob("*.json"))
     lines = [
         f"Campaign {', '.join(map(str, folders))}: {len(done)} complete runs"

@@ -167,6 +167,7 @@ def build_parser() -> argparse.ArgumentParser:
     summary.add_argument("-o", "--output", help="folder for report.md and curves.png (default: the first campaign's)")
     summary.add_argument("--curve-episodes", type=int, help="draw only the first episodes of each curve")
     summary.add_argument("--agents", nargs="+", metavar="NAME", help="report only these agents (one claim's comparison)")
+    summary.add_argument("--tasks", nargs="+", metavar="ENV_ID", help="report only these tasks")
     bench.set_defaults(run=command_bench)
 
     hub = commands.add_parser("hub", help="share a saved agent on the Hugging Face Hub, or fetch one (the Zoo's layout)")

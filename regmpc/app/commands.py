@@ -159,7 +159,7 @@ def command_bench(args: argparse.Namespace) -> None:
     if args.stage == "report":
         from regmpc.app.bench_report import report
 
-        report(args.campaigns, args.output, args.curve_episodes, args.agents)
+        report(args.campaigns, args.output, args.curve_episodes, args.agents, args.tasks)
         return
     from regmpc.app.bench_run import run_campaign
 
