@@ -11,9 +11,11 @@ planning draws at every step) are marked in their row.
 
 from __future__ import annotations
 
+import contextlib
 import pathlib
 import re
-from collections.abc import Sequence
+import warnings
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 import numpy as np
