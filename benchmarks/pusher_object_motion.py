@@ -2,7 +2,7 @@
 how much nearer the goal it ended (issue 11).
 
 A bench run's returns do not say whether the arm pushed: resting the fingertip on the object pays
-about as well as a short push (BENCHMARKS.md, "No Pusher agent pushes the object"). The replay
+about as well as a short push (benchmarks/LOG.md, "No Pusher agent pushes the object"). The replay
 buffer holds every observation, so this reads the object's position (observation 17-19) at each
 episode's first and last step. The buffer is a complete run's ``replay_buffer.npz`` (kept since
 regmpc 0.5.4; gitignored) or, while a run goes on, its ``checkpoint/replay_buffer.npz`` (the runner
@@ -54,7 +54,7 @@ def object_motion(observations: np.ndarray, rewards: np.ndarray) -> list[dict[st
 
 def summary(rows: list[dict[str, Any]], first: int = 11) -> dict[str, Any]:
     """Episodes that moved the object over 1 cm; from episode ``first`` on (after the grid's random and
-    early episodes, as BENCHMARKS.md's tables split them), the mean distance moved and the mean L1
+    early episodes, as benchmarks/LOG.md's tables split them), the mean distance moved and the mean L1
     distance by which the object ended nearer the goal than it started."""
     later = [row for row in rows if row["episode"] >= first]
     totals = {"episodes": len(rows), "moved_over_1cm": sum(row["object_moved_m"] > 0.01 for row in rows)}

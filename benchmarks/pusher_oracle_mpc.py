@@ -1,7 +1,7 @@
 """Does MPC push the object on regmpc/Pusher7DoF with a perfect model? (issue 11)
 
 No learned Pusher agent pushes the object: each rests its fingertip on top of the cylinder and ends
-near -100, about -87 of it the object's unchanged distance to the goal (BENCHMARKS.md, "No Pusher
+near -100, about -87 of it the object's unchanged distance to the goal (benchmarks/LOG.md, "No Pusher
 agent pushes the object"). This asks whether the planning problem itself, at PETS's 25-step horizon
 and on the task's reward, has a pushing answer: regmpc's own CEM planner (PETS's 500 / 50 x 5)
 optimises action sequences scored on the true simulator (``mujoco.rollout`` from the environment's

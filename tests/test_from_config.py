@@ -51,3 +51,20 @@ def test_a_bare_constructor_on_an_id_with_a_shipped_entry_says_once_how_to_get_i
     assert len(said) == 1, said
     assert "RegularizedMPC.from_config('HalfCheetah-v5', planner='cem') or" in said[0]
     assert "RegularizedMPC.from_config('HalfCheetah-v5', planner='adam')" in said[0]
+
+
+def test_the_front_pages_first_example_builds_the_benchmarked_agent():
+    import pathlib
+
+    from regmpc.app.bench_grid import load_grid
+
+    grid = pathlib.Path(__file__).parent.parent / "benchmarks" / "grids" / "halfcheetah.yml"
+    benchmarked = next(spec for spec in load_grid(grid) if spec.agent == "adam_dae")  # the README's headline row
+    readme = (pathlib.Path(__file__).parent.parent / "README.md").read_text()
+    assert 'RegularizedMPC.from_config("HalfCheetah-v5", planner="adam")' in readme and "agent.learn(10_000" in readme
+    assert benchmarked.timesteps == 10_000
+    agent = RegularizedMPC.from_config("HalfCheetah-v5", planner="adam")
+    for name, value in benchmarked.settings.items():
+        if name != "reward_fn":
+            assert getattr(agent, name) == value, name
+    assert agent.reward_origin["reward_fn"] == {"registered": benchmarked.settings["reward_fn"]}

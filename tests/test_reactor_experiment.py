@@ -1,4 +1,4 @@
-"""The reactor experiment end to end on a tiny budget (the real run is recorded in BENCHMARKS.md)."""
+"""The reactor experiment end to end on a tiny budget (the real run is recorded in benchmarks/LOG.md)."""
 
 import json
 

@@ -291,7 +291,7 @@ def test_readme_states_the_bounds_a_saved_file_is_held_to():
     from regmpc.common.checks import LIMITS, MAX_HIDDEN_WIDTH, MAX_PARAMETERS, MAX_PLANNING_ROWS
 
     readme = (pathlib.Path(__file__).parent.parent / "README.md").read_text()
-    section = readme.split("### Saved files and trust")[1].split("\n### ")[0]
+    section = readme.split("## Saved files and trust")[1].split("\n## ")[0]
     for name, (low, high) in LIMITS.items():
         assert f"`{name}`" in section and f"{low} to {high}" in section, name
     for bound in (MAX_HIDDEN_WIDTH, MAX_PARAMETERS, MAX_PLANNING_ROWS, MAX_DATA_BYTES // 2**20):

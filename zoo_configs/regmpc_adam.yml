@@ -6,7 +6,7 @@
 #   regmpc zoo train --algo regmpc_adam --env HalfCheetah-v5 -conf zoo_configs/regmpc_adam.yml
 
 # For an id without an entry of its own: small enough that 10 000 steps of a small task (Pendulum-v1)
-# take minutes on 2 cores, not hours (BENCHMARKS.md, "The default entry"); the paper's settings are the entries below.
+# take minutes on 2 cores, not hours (benchmarks/LOG.md, "The default entry"); the paper's settings are the entries below.
 default:
   n_timesteps: !!float 1e4
   policy: MlpPolicy
@@ -54,7 +54,7 @@ regmpc/Pusher7DoF-v0: *pusher7dof  # PETS's XML, whose object cannot be pushed (
 # 2699, 1476), and its seed 0's planned flips onto the back (plans rearing up at the horizon's end) are
 # gone with the planning reward less 20 per radian of tilt beyond 1 rad that a step adds (episodes 8-10
 # 3519, 5098, 3637; the environment's reward is what the run reports). The same planner without the DAE
-# still exploits the model (benchmarks/grids/halfcheetah_ablation.yml, BENCHMARKS.md). Planning costs
+# still exploits the model (benchmarks/grids/halfcheetah_ablation.yml, benchmarks/LOG.md). Planning costs
 # about 4x the one network's at the same horizon.
 HalfCheetah-v5:
   n_timesteps: !!float 3e5

@@ -6,7 +6,7 @@
 #   regmpc zoo train --algo regmpc_mppi --env regmpc/CartpoleSwingup-v0 -conf zoo_configs/regmpc_mppi.yml
 
 # For an id without an entry of its own: small enough that 10 000 steps of a small task (Pendulum-v1)
-# take minutes on 2 cores, not hours (BENCHMARKS.md, "The default entry"); the paper's settings are the entries below.
+# take minutes on 2 cores, not hours (benchmarks/LOG.md, "The default entry"); the paper's settings are the entries below.
 default:
   n_timesteps: !!float 1e4
   policy: MlpPolicy

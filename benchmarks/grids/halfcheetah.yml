@@ -7,7 +7,7 @@
 # network (0.4.1's config) are kept in benchmarks/results/halfcheetah_paper_adam/.
 # SAC and TD3 start learning after 1000 random steps (the zoo's 10 000 would leave them nothing to
 # learn from in this budget). cem_dae_float32 is one run planning in float32, for the wall-clock
-# comparison of planning_dtype (BENCHMARKS.md). The 50 000-step model-free runs: halfcheetah_50k.yml.
+# comparison of planning_dtype (benchmarks/LOG.md). The 50 000-step model-free runs: halfcheetah_50k.yml.
 #
 #   regmpc bench run benchmarks/grids/halfcheetah.yml --out benchmarks/results/halfcheetah --cpus-per-run 2
 seeds: [0, 1, 2]

@@ -2,7 +2,7 @@
 # regmpc bench report benchmarks/results/halfcheetah benchmarks/results/halfcheetah_50k -o DIR):
 # SAC and TD3 at 50 000 steps (50 episodes) with the zoo's MuJoCo settings (learning after 10 000
 # random steps), and PETS (5 members x 20 particles, TS-inf, 4 x 200, CEM 500/50 x 5, horizon 30),
-# one seed of 3 episodes: PETS plans over a second per step here (BENCHMARKS.md), so those 3
+# one seed of 3 episodes: PETS plans over a second per step here (benchmarks/LOG.md), so those 3
 # episodes and its evaluation episode take more than an hour; its first episodes are what the
 # paper's "faster than PETS in the first episodes" compares.
 #

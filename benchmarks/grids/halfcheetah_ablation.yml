@@ -39,7 +39,7 @@ agents:
     shipped_config: false
     settings: {<<: *paper, planner_kwargs: {iterations: 20, learning_rate: 0.1}}
     tasks: [regmpc/HalfCheetahDisplacement-v5]
-  # The penalty weight, the paper's most important setting: Fig. 3 (BENCHMARKS.md) shows Adam still
+  # The penalty weight, the paper's most important setting: Fig. 3 (benchmarks/LOG.md) shows Adam still
   # exploiting the 5-episode model at alpha 1 (imagined 86 against real 11), so three times the
   # shipped one, and a third of it.
   adam_dae_alpha3: {algo: regmpc_adam, shipped_config: false, settings: {<<: *paper, reg_weight: 3.0}, tasks: [regmpc/HalfCheetahDisplacement-v5]}

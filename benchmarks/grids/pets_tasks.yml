@@ -8,7 +8,7 @@
 # CEM 36-54 and CEM + DAE 72-103 on Reacher, CEM 34-38 and CEM + DAE 78-88 on Pusher,
 # CEM 55-70 and CEM + DAE 148 on Cartpole.
 # About 12 hours on 2 AMX cores in all, seed by seed. Pusher7DoF-v0 is PETS's XML, whose object the arm
-# cannot push on MuJoCo 3 and later (BENCHMARKS.md, "No Pusher agent pushes the object"); its runs
+# cannot push on MuJoCo 3 and later (benchmarks/LOG.md, "No Pusher agent pushes the object"); its runs
 # stay for the record, and Pusher7DoF-v1 (the object Gymnasium's Pusher-v5 has) is the task to run.
 #
 #   regmpc bench run benchmarks/grids/pets_tasks.yml --out benchmarks/results/pets_tasks --cpus-per-run 2

@@ -79,7 +79,7 @@ def run_demo(output: pathlib.Path, progress: bool = True, timesteps: int = TIMES
     comparison = plots.imagination_vs_reality(loaded, gym.make(ENV_ID), step=0, seed=7)
     note = (
         "On Pendulum the model is accurate where the plan goes, so the two gaps are close; the penalty's effect shows "
-        "where planning exploits the model (HalfCheetah: BENCHMARKS.md, 'Planners on one trained model')."
+        "where planning exploits the model (HalfCheetah: benchmarks/LOG.md, 'Planners on one trained model')."
     )
     figure = plots.plot_imagination(comparison, output / "imagination_vs_reality.png", ENV_ID, note=note)
     summary = {

@@ -86,7 +86,7 @@ def half_cheetah_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch
 
 # For planning only: the cheetah pitched past pi/2 has its back to the ground, where it stays, and a
 # plan that flips it can still look fast to a model over the horizon; flips cost HalfCheetah runs their
-# gait in most of the episodes where they happen (BENCHMARKS.md, "flips").
+# gait in most of the episodes where they happen (benchmarks/LOG.md, "flips").
 HALF_CHEETAH_UPRIGHT_PITCH = torch.pi / 2  # rad, observation 1 (the root's rotation about y)
 HALF_CHEETAH_TILT_COST = 10.0  # reward per step per radian of pitch beyond it
 

@@ -52,7 +52,7 @@ class Precision:
 
 FLOAT32 = Precision()
 # On the project's 2-core AMX machine bfloat16 was slower than float32 below about these batch
-# sizes (one SiLU network of 3 x 200, benchmarks/planning_speed.py and BENCHMARKS.md): a CEM
+# sizes (one SiLU network of 3 x 200, benchmarks/planning_speed.py and benchmarks/LOG.md): a CEM
 # population of 500 gains, Adam's handful of restarts would lose, so "auto" keeps them float32.
 CPU_AUTO = Precision(torch.bfloat16, min_rows=384, min_rows_autograd=1024)
 
@@ -74,7 +74,7 @@ def resolve_planning_dtype(name: str, device: torch.device | str) -> Precision:
     device = torch.device(device)
     if name == "bfloat16" and device.type == "cpu" and not _cpu_has_fast_bfloat16():
         # oneDNN emulates bfloat16 products without AMX or AVX512-BF16: 2.9 against 54 GFLOPS in
-        # float32 on an AVX2 AMD EPYC (BENCHMARKS.md, "Planning in bfloat16").
+        # float32 on an AVX2 AMD EPYC (benchmarks/LOG.md, "Planning in bfloat16").
         warnings.warn(
             "planning_dtype='bfloat16' on a CPU without AMX or AVX512-BF16: bfloat16 matrix products are "
             "emulated here and run many times slower than float32; planning_dtype='auto' plans in float32 on it.",

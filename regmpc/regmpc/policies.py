@@ -36,7 +36,7 @@ def observation_seed(planning_seed: int, observations: torch.Tensor) -> int:
     Up to 0.5.0 ``deterministic=True`` reseeded with the planning seed alone, so every step of an
     episode planned from the same candidates, restarts and particles. On Reacher a CEM + DAE agent
     returned -143, -89 and -135 on three goals that way, and -53, -58 and -47 from one stream of
-    draws (BENCHMARKS.md, "What deterministic=True replayed").
+    draws (benchmarks/LOG.md, "What deterministic=True replayed").
     """
     digest = hashlib.blake2b(f"{planning_seed}|".encode(), digest_size=8)
     digest.update(observations.detach().cpu().numpy().tobytes())

@@ -1,0 +1,82 @@
+"""The front page's and the results page's numbers are what `regmpc bench report` makes of the
+committed run folders today (each claim's report regenerated here from benchmarks/results/)."""
+
+import pathlib
+import re
+
+import pytest
+
+from regmpc.app.bench_report import report
+
+ROOT = pathlib.Path(__file__).parent.parent
+RESULTS = ROOT / "benchmarks" / "results"
+HALFCHEETAH = [
+    RESULTS / name for name in ("halfcheetah", "halfcheetah_paper_adam", "halfcheetah_reward", "halfcheetah_ablation")
+]
+CLAIMS = {
+    "halfcheetah_dae": (
+        [*HALFCHEETAH, RESULTS / "halfcheetah_cem_ablation"],
+        ["adam_dae", "adam", "cem_dae", "cem"],
+        ["HalfCheetah-v5"],
+    ),
+    "halfcheetah_model_free": (
+        [*HALFCHEETAH, RESULTS / "halfcheetah_cem_ablation"],
+        ["adam_dae", "sac", "td3"],
+        ["HalfCheetah-v5"],
+    ),
+    "antgear30": ([RESULTS / "antgear30"], ["cem_dae", "cem", "adam_dae", "sac", "td3"], ["regmpc/AntGear30-v5"]),
+    "pets_tasks": (
+        [RESULTS / "pets_tasks"],
+        ["cem_dae", "cem", "adam_dae", "adam"],
+        ["regmpc/CartpoleSwingup-v0", "regmpc/Reacher7DoF-v0", "regmpc/Pusher7DoF-v1"],
+    ),
+}
+CELL = r"-?\d+ \[-?\d+, -?\d+\]"
+
+
+@pytest.fixture(scope="module")
+def regenerated(tmp_path_factory):
+    """(task, agent) -> (eps 1-10, eps 8-10, final) cells of every claim's report, made anew."""
+    cells = {}
+    for name, (folders, agents, tasks) in CLAIMS.items():
+        markdown = report(folders, tmp_path_factory.mktemp(name), agents=agents, tasks=tasks).read_text()
+        for row in markdown.splitlines():
+            parts = [part.strip() for part in row.split("|")[1:-1]]
+            if len(parts) == 8 and parts[2].isdigit():
+                cells[(parts[0], parts[1])] = tuple(re.sub(r" \(replayed draws.*\)", "", part) for part in parts[4:7])
+    return cells
+
+
+def test_every_table_row_of_the_results_page_is_a_regenerated_report_row(regenerated):
+    page = (ROOT / "BENCHMARKS.md").read_text()
+    for (task, agent), (first, late, final) in regenerated.items():
+        assert f"| {first} | {late} | {final} |" in page, (task, agent)
+
+
+@pytest.mark.parametrize(
+    "task, rows",
+    [
+        ("HalfCheetah-v5", {"Adam + DAE": "adam_dae", "SAC": "sac", "TD3": "td3"}),
+        ("regmpc/AntGear30-v5", {"CEM + DAE": "cem_dae", "SAC": "sac", "TD3": "td3"}),
+        ("regmpc/CartpoleSwingup-v0", {"CEM + DAE": "cem_dae"}),
+        ("regmpc/Reacher7DoF-v0", {"CEM + DAE": "cem_dae"}),
+        ("regmpc/Pusher7DoF-v1", {"Adam + DAE": "adam_dae"}),
+    ],
+)
+def test_the_front_page_results_are_the_regenerated_episodes_8_to_10(regenerated, task, rows):
+    readme = (ROOT / "README.md").read_text()
+    label = {
+        "HalfCheetah-v5": "HalfCheetah-v5",
+        "regmpc/AntGear30-v5": "gear-30 Ant",
+        "regmpc/CartpoleSwingup-v0": "Cartpole",
+        "regmpc/Reacher7DoF-v0": "Reacher",
+        "regmpc/Pusher7DoF-v1": "Pusher v1",
+    }[task]
+    (line,) = [row for row in readme.splitlines() if row.startswith(f"| {label}")]
+    cells = line.split("|")[2:5]
+    for name, agent in rows.items():
+        late = regenerated[(task, agent)][1]
+        if name in ("SAC", "TD3"):
+            assert late in cells[1 if name == "SAC" else 2], (task, name)
+        else:
+            assert f"{name} {late}" in cells[0], (task, name)
