@@ -5,7 +5,8 @@ import pathlib
 import pytest
 import yaml
 
-from regmpc.app.zoo import ZOO_ONLY_KEYS, zoo_algorithms
+from regmpc.app.zoo import zoo_algorithms
+from regmpc.common.configs import ZOO_ONLY_KEYS
 from regmpc.common.rewards import get_reward_spec
 
 CONFIGS = pathlib.Path(__file__).parent.parent / "zoo_configs"
