@@ -210,3 +210,17 @@ def test_load_prints_the_system_info_of_today_and_of_the_save(tmp_path, capsys):
     current, saved = said.split("== SAVED MODEL SYSTEM INFO ==")
     assert "== CURRENT SYSTEM INFO ==" in current and "PyTorch" in current
     assert f"- PyTorch: {torch.__version__}" in saved and "- Stable-Baselines3:" in saved
+
+
+def test_every_constructor_keyword_is_saved_or_exempt_with_a_reason(tmp_path):
+    import inspect
+
+    from regmpc.regmpc.saving import NOT_SETTINGS, SETTINGS
+
+    keywords = set(inspect.signature(RegularizedMPC.__init__).parameters) - {"self"}
+    assert keywords == set(SETTINGS) | set(NOT_SETTINGS), keywords ^ (set(SETTINGS) | set(NOT_SETTINGS))
+    assert all(reason for reason in NOT_SETTINGS.values())
+    RegularizedMPC("Pendulum-v1", **TINY_AGENT, stats_window_size=7, tensorboard_log=str(tmp_path / "tb")).save(tmp_path / "a")
+    loaded = RegularizedMPC.load(tmp_path / "a.zip")
+    assert loaded._stats_window_size == 7 and loaded.tensorboard_log is None
+    assert RegularizedMPC.load(tmp_path / "a.zip", tensorboard_log="tb").tensorboard_log == "tb"

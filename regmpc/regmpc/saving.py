@@ -60,7 +60,23 @@ SETTINGS = (
     "replay_buffer_kwargs",
     "seed",
     "verbose",
+    "stats_window_size",
 )
+ATTRIBUTE = {"stats_window_size": "_stats_window_size"}  # where SB3 keeps a setting under another name
+# The constructor's keywords an archive does not keep as settings, and why (tests/test_saved_files.py
+# checks that every keyword is saved or named here).
+NOT_SETTINGS = {
+    "policy": "the class's own policy (MPCPolicy) is the only one",
+    "env": "given to load, or set later with set_env",
+    "device": "given to load",
+    "policy_kwargs": "refused unless empty: the parts' settings are their *_kwargs",
+    "learning_starts": "kept with the progress",
+    "reward_fn": "kept by where to find it again (FUNCTIONS), or pickled",
+    "termination_fn": "kept by where to find it again (FUNCTIONS), or pickled",
+    "_init_setup_model": "how load builds the agent",
+    "legacy_settings": "0.1's flat keywords, translated into the *_kwargs that are saved",
+    "tensorboard_log": "a folder of the machine that saved it, which a file from elsewhere must not choose: pass it to load",
+}
 PROGRESS = (
     "num_timesteps",
     "_episode_num",
@@ -81,9 +97,10 @@ def write_agent(agent: Any, path: str | pathlib.Path) -> pathlib.Path:
     settings = {}
     for name in SETTINGS:
         try:
-            settings[name] = noise_to_json(agent.action_noise) if name == "action_noise" else to_json(getattr(agent, name))
+            value = getattr(agent, ATTRIBUTE.get(name, name))
+            settings[name] = noise_to_json(value) if name == "action_noise" else to_json(value)
         except TypeError:
-            pickled[name] = getattr(agent, name)
+            pickled[name] = value
     functions = {}
     for name in FUNCTIONS:
         function = getattr(agent, name)
