@@ -6,6 +6,8 @@ import pathlib
 import subprocess
 import sys
 
+import pytest
+
 PACKAGE = pathlib.Path(__file__).parent.parent / "regmpc"
 # Floors from the ground up. models/ and planning/ share a floor and know nothing of each other.
 FLOORS = {
@@ -33,13 +35,17 @@ def floor_of(module: str) -> tuple[str, int]:
     raise AssertionError(f"{module} is on no floor")
 
 
-def imports_of(path: pathlib.Path, package: str = "regmpc") -> set[str]:
-    """Modules of ``package`` that ``path`` imports, at any depth, except under ``if TYPE_CHECKING:``."""
+def imports_of(path: pathlib.Path, package: str = "regmpc", type_only: bool = False) -> set[str]:
+    """Modules of ``package`` that ``path`` imports, at any depth, except under ``if TYPE_CHECKING:``
+    (those too with ``type_only``)."""
     tree = ast.parse(path.read_text())
     skipped = {
         id(node)
         for block in ast.walk(tree)
-        if isinstance(block, ast.If) and isinstance(block.test, ast.Name) and block.test.id == "TYPE_CHECKING"
+        if not type_only
+        and isinstance(block, ast.If)
+        and isinstance(block.test, ast.Name)
+        and block.test.id == "TYPE_CHECKING"
         for node in ast.walk(block)
     }
     found = set()
@@ -54,6 +60,7 @@ def imports_of(path: pathlib.Path, package: str = "regmpc") -> set[str]:
 
 
 GRAPH = {module_name(path): imports_of(path) for path in PACKAGE.rglob("*.py")}
+TYPED_GRAPH = {module_name(path): imports_of(path, type_only=True) for path in PACKAGE.rglob("*.py")}
 
 
 def test_no_module_imports_a_higher_floor_or_a_neighbouring_ground_floor():
@@ -67,9 +74,10 @@ def test_no_module_imports_a_higher_floor_or_a_neighbouring_ground_floor():
     assert not wrong, wrong
 
 
-def test_no_import_circle():
+@pytest.mark.parametrize("graph", [GRAPH, TYPED_GRAPH], ids=["imports", "imports-and-type-only-imports"])
+def test_no_import_circle(graph):
     def resolve(target: str) -> str:
-        return target if target in GRAPH else target.rsplit(".", 1)[0]
+        return target if target in graph else target.rsplit(".", 1)[0]
 
     visiting, done = [], set()
 
@@ -78,7 +86,7 @@ def test_no_import_circle():
             return
         assert module not in visiting, " -> ".join([*visiting[visiting.index(module) :], module])
         visiting.append(module)
-        for target in GRAPH.get(module, ()):
+        for target in graph.get(module, ()):
             target = resolve(target)
             # A package's __init__ re-exports its modules; a module importing its own package's
             # names goes through them, which is not a circle of ideas.
@@ -87,7 +95,7 @@ def test_no_import_circle():
         visiting.pop()
         done.add(module)
 
-    for module in GRAPH:
+    for module in graph:
         visit(module)
 
 

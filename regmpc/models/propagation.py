@@ -4,15 +4,33 @@ for the planning objective, every member evaluated in one batched computation.""
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import torch
 import torch.nn.functional as F
 
-from regmpc.models.frozen import FLOAT32, Precision
+from regmpc.models.frozen import FLOAT32, FrozenMLP, Precision
+from regmpc.models.normalizer import Normalizer
 
-if TYPE_CHECKING:  # the model imports this module for its planning step
-    from regmpc.models.dynamics import ProbabilisticDynamics
+
+class PropagatedModel(Protocol):
+    """What particle propagation reads of a probabilistic ensemble (``ProbabilisticDynamics``,
+    which imports this module for its planning step: named by its shape, not by import)."""
+
+    ensemble_size: int
+    obs_dim: int
+    out_dim: int
+    learn_reward: bool
+    target_normalizer: Normalizer
+
+    @property
+    def min_logvar(self) -> torch.Tensor: ...  # read only: a Parameter is one
+
+    @property
+    def max_logvar(self) -> torch.Tensor: ...
+
+    def planning_network(self, precision: Precision = FLOAT32, spread: bool = False) -> FrozenMLP: ...
+
 
 PROPAGATIONS = ("ts_inf", "ts1", "expectation")
 
@@ -37,7 +55,7 @@ def soft_clamp(x: torch.Tensor, low: torch.Tensor, high: torch.Tensor) -> torch.
 
 
 def particle_step(
-    model: ProbabilisticDynamics,
+    model: PropagatedModel,
     propagation: str,
     n_particles: int,
     generator: torch.Generator | None = None,
