@@ -17,8 +17,8 @@ _TWO_SIGMA = math.erf(2.0 / math.sqrt(2.0))  # P(|z| < 2) = 2 * Phi(2) - 1
 def truncated_normal_(noise: torch.Tensor, generator: torch.Generator | None = None) -> torch.Tensor:
     """Fill ``noise`` in place with standard normal draws truncated to [-2, 2], by inverting the
     normal CDF on uniform draws: one random pass and no host synchronisation, where
-    ``torch.nn.init.trunc_normal_`` (which regmpc drew with before 0.4) redraws rejected values in
-    rounds and asks the device whether any are left after each."""
+    ``torch.nn.init.trunc_normal_`` redraws rejected values in rounds and asks the device whether any
+    are left after each."""
     noise.uniform_(-_TWO_SIGMA, _TWO_SIGMA, generator=generator).erfinv_().mul_(math.sqrt(2.0))
     return noise.clamp_(-2.0, 2.0)  # erfinv's rounding at the ends
 

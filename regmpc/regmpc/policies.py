@@ -31,12 +31,11 @@ from regmpc.regmpc.plan_state import PlanState, PlanStateLayout
 
 
 def observation_seed(planning_seed: int, observations: torch.Tensor) -> int:
-    """A 64-bit seed from ``planning_seed`` and the bytes of ``observations`` (B, O).
-
-    Up to 0.5.0 ``deterministic=True`` reseeded with the planning seed alone, so every step of an
-    episode planned from the same candidates, restarts and particles. On Reacher a CEM + DAE agent
-    returned -143, -89 and -135 on three goals that way, and -53, -58 and -47 from one stream of
-    draws (benchmarks/LOG.md, "What deterministic=True replayed").
+    """A 64-bit seed from ``planning_seed`` and the bytes of ``observations`` (B, O): the same
+    observation plans from the same draws, and the steps of an episode from fresh ones (a seed of the
+    planning seed alone would replay one set of candidates, restarts and particles at every step,
+    which costs a sampling planner much of its return: benchmarks/LOG.md, "What deterministic=True
+    replayed").
     """
     digest = hashlib.blake2b(f"{planning_seed}|".encode(), digest_size=8)
     digest.update(observations.detach().cpu().numpy().tobytes())
