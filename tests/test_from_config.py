@@ -6,7 +6,7 @@ import logging
 import pytest
 from stable_baselines3.common.noise import NormalActionNoise
 
-import regmpc.regmpc.regmpc as regmpc_module
+import regmpc.regmpc.shipped as shipped_module
 from regmpc import PETS, RegularizedMPC
 from regmpc.common.configs import config_settings, with_action_noise
 
@@ -40,7 +40,7 @@ def test_the_zoo_noise_keys_become_sb3_action_noise():
 
 
 def test_a_bare_constructor_on_an_id_with_a_shipped_entry_says_once_how_to_get_it(monkeypatch, caplog):
-    monkeypatch.setattr(regmpc_module, "_HINTED", set())
+    monkeypatch.setattr(shipped_module, "_HINTED", set())
     with caplog.at_level(logging.WARNING, logger="regmpc"):
         RegularizedMPC("HalfCheetah-v5")
         RegularizedMPC("HalfCheetah-v5")

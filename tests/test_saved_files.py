@@ -215,7 +215,7 @@ def test_load_prints_the_system_info_of_today_and_of_the_save(tmp_path, capsys):
 def test_every_constructor_keyword_is_saved_or_exempt_with_a_reason(tmp_path):
     import inspect
 
-    from regmpc.regmpc.saving import NOT_SETTINGS, SETTINGS
+    from regmpc.regmpc.archive_format import NOT_SETTINGS, SETTINGS
 
     keywords = set(inspect.signature(RegularizedMPC.__init__).parameters) - {"self"}
     assert keywords == set(SETTINGS) | set(NOT_SETTINGS), keywords ^ (set(SETTINGS) | set(NOT_SETTINGS))

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import math
+import sys
+from typing import Any
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import HumanOutputFormat, Logger
 
 COLUMNS = (
     ("episode", "episode", "{:>7.0f}"),
@@ -85,3 +88,18 @@ class EpisodeTable(BaseCallback):
 
     def _on_training_end(self) -> None:
         self._on_step()
+
+
+def has_callback(callback: Any, kind: type) -> bool:
+    """Whether ``callback`` (None, one, a list or a CallbackList, nested) holds one of ``kind``."""
+    if isinstance(callback, kind):
+        return True
+    children = callback if isinstance(callback, list) else getattr(callback, "callbacks", [])
+    return any(has_callback(child, kind) for child in children)
+
+
+def drop_stdout_table(logger: Logger) -> None:
+    """Remove SB3's stdout table (the "stdout" format made with ``sys.stdout``) from ``logger``'s outputs."""
+    logger.output_formats = [
+        output for output in logger.output_formats if not (isinstance(output, HumanOutputFormat) and output.file is sys.stdout)
+    ]

@@ -6,16 +6,12 @@ Boney et al., "Regularizing Trajectory Optimization with Denoising Autoencoders"
 from __future__ import annotations
 
 import inspect
-import logging
-import sys
 import warnings
 from typing import Any, ClassVar, TypeVar
 
-import gymnasium as gym
 import numpy as np
 import torch
 from gymnasium import spaces
-from stable_baselines3.common.logger import HumanOutputFormat
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
@@ -24,27 +20,25 @@ from stable_baselines3.common.vec_env import VecEnv
 
 from regmpc.common.archive import ARCHIVE_MARKER
 from regmpc.common.buffers import EpisodeReplayBuffer
-from regmpc.common.checks import LIMITS, check_integer, check_number
-from regmpc.common.configs import config_settings, has_own_entry, shipped_config, with_action_noise
+from regmpc.common.checks import check_integer
 from regmpc.common.mujoco_log import route_mujoco_warnings
 from regmpc.common.parts import accepted_keywords, unknown_keywords
-from regmpc.common.reporting import EpisodeTable
+from regmpc.common.reporting import EpisodeTable, drop_stdout_table, has_callback
 from regmpc.common.rewards import RewardSpec, known_reward, named_reward
-from regmpc.planning import planner_names
 from regmpc.regmpc.episode_record import EpisodeRecord
 from regmpc.regmpc.legacy import LEGACY_NAMES, translate_agent_attributes
 from regmpc.regmpc.policies import MPCPolicy, MPCSettings
 from regmpc.regmpc.saving import AgentArchive
+from regmpc.regmpc.settings_checks import check_training_settings
+from regmpc.regmpc.shipped import ShippedConfigs
 from regmpc.version import __version__
 
 SelfRegularizedMPC = TypeVar("SelfRegularizedMPC", bound="RegularizedMPC")
 
 DEFAULT_EPISODE_LENGTH = 1000
-logger = logging.getLogger("regmpc")
-_HINTED: set[tuple[str, str]] = set()  # (algorithm, env id) pairs told of their shipped settings in this process
 
 
-class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: ignore[misc]  # save/load: another format than SB3's
+class RegularizedMPC(AgentArchive, ShippedConfigs, EpisodeRecord, OffPolicyAlgorithm):  # type: ignore[misc]  # save/load: another format than SB3's
     """Model-predictive control on a learned dynamics model, regularised by a denoising autoencoder.
 
     Training follows the paper's Algorithm 1: random actions for ``learning_starts`` steps, then
@@ -106,36 +100,6 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
     policy: MPCPolicy
     replay_buffer: EpisodeReplayBuffer | None  # type: ignore[assignment]
 
-    @classmethod
-    def config_name(cls, planner: str) -> str:
-        """The shipped zoo config (and rl_zoo3 algorithm) of this class planning with ``planner``:
-        ``regmpc`` for CEM, ``regmpc_<planner>`` for the others."""
-        return "regmpc" if planner == "cem" else f"regmpc_{planner}"
-
-    @classmethod
-    def from_config(
-        cls: type[SelfRegularizedMPC], env: GymEnv | str, planner: str = "cem", **kwargs: Any
-    ) -> SelfRegularizedMPC:
-        """The agent with the shipped, tuned settings for ``env``: the entry for its id in the zoo
-        config of ``planner`` (``zoo_configs/<config_name(planner)>.yml``; its ``default`` entry for
-        an id without one), with ``kwargs`` replacing any of them.
-
-        ``RegularizedMPC.from_config("HalfCheetah-v5", planner="adam").learn(10_000)`` is the
-        configuration of the README's results.
-
-        :param env: an environment id, a gymnasium.Env or a VecEnv (looked up by its spec's id).
-        :param planner: which shipped config: "cem", "adam", "mppi", "icem" or "random".
-        :raises ValueError: no config is shipped for ``planner``.
-        """
-        algo = cls.config_name(planner)
-        if shipped_config(algo) is None:
-            raise ValueError(f"regmpc ships no {cls.__name__} config for planner {planner!r} (no zoo_configs/{algo}.yml).")
-        if isinstance(env, str):
-            env = gym.make(env)
-        env_id = _spec_id(env)
-        settings = with_action_noise(config_settings(algo, env_id or "default"), int(np.prod(env.action_space.shape or ())))
-        return cls(env, **{**settings, **kwargs})
-
     def __init__(
         self,
         policy: str | type[MPCPolicy] | GymEnv = "MlpPolicy",
@@ -193,7 +157,7 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
             propagation,
             planning_dtype,
         )
-        self._check_training_settings(
+        check_training_settings(
             learning_rate,
             buffer_size,
             batch_size,
@@ -287,20 +251,6 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
                 self._hint_shipped_config(self.env_id)
 
     # ----------------------------------------------------------------------------- setup
-    def _hint_shipped_config(self, env_id: str) -> None:
-        """Say once per process that an id built with the defaults has tuned settings shipped for it."""
-        planners = [name for name in planner_names() if has_own_entry(self.config_name(name), env_id)]
-        if not planners or (self.algorithm, env_id) in _HINTED:
-            return
-        _HINTED.add((self.algorithm, env_id))
-        routes = " or ".join(f"{self.algorithm}.from_config({env_id!r}, planner={name!r})" for name in planners)
-        logger.warning(
-            "%s on %s was built with the generic defaults; the settings tuned for it are shipped: %s.",
-            self.algorithm,
-            env_id,
-            routes,
-        )
-
     def _use_reward(self, spec: RewardSpec, termination_fn: Any) -> None:
         self.reward_fn = spec.reward_fn
         self.reward_origin = {"reward_fn": spec.origin}
@@ -320,54 +270,6 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
                     "environment to give a Box space."
                 )
         return wrapped
-
-    @staticmethod
-    def _check_training_settings(
-        learning_rate: Any,
-        buffer_size: Any,
-        batch_size: Any,
-        learning_starts: Any,
-        model_epochs: Any,
-        regularizer_epochs: Any,
-        model_val_fraction: Any,
-        action_noise: Any,
-        replay_buffer_kwargs: Any,
-        stats_window_size: Any,
-        tensorboard_log: Any,
-        verbose: Any,
-        seed: Any,
-    ) -> None:
-        """:raises ValueError: a training setting of the wrong type or out of range, naming the accepted range."""
-        check_integer("model_epochs", model_epochs)
-        if regularizer_epochs is not None:
-            check_integer("regularizer_epochs (None: model_epochs)", regularizer_epochs, *LIMITS["regularizer_epochs"])
-        if not (isinstance(model_val_fraction, int | float) and 0 <= model_val_fraction < 1):
-            raise ValueError(f"model_val_fraction must be in [0, 1), got {model_val_fraction!r}.")
-        check_integer("buffer_size", buffer_size)
-        check_integer("batch_size", batch_size)
-        if not callable(learning_rate):
-            check_number("learning_rate (or a schedule)", learning_rate, low=0, strict=True)
-        if learning_starts is not None:
-            check_integer("learning_starts", learning_starts)
-        check_integer("stats_window_size", stats_window_size, 1)
-        check_integer("verbose", verbose, 0)
-        if seed is not None:
-            check_integer("seed", seed, 0, 2**32 - 1)
-        if action_noise is not None and not isinstance(action_noise, ActionNoise):
-            raise ValueError(
-                f"action_noise must be an SB3 ActionNoise (e.g. NormalActionNoise) or None, got {action_noise!r:.100}."
-            )
-        if tensorboard_log is not None and not isinstance(tensorboard_log, str):
-            raise ValueError(f"tensorboard_log must be a folder path (a string) or None, got {tensorboard_log!r:.100}.")
-        if replay_buffer_kwargs is not None and (
-            not isinstance(replay_buffer_kwargs, dict)
-            or set(replay_buffer_kwargs) - {"handle_timeout_termination"}
-            or not all(isinstance(value, bool) for value in replay_buffer_kwargs.values())
-        ):
-            raise ValueError(
-                "replay_buffer_kwargs takes handle_timeout_termination (true or false) only, "
-                f"got {replay_buffer_kwargs!r:.100}."
-            )
 
     def _env_spec(self) -> Any:
         """The first environment's Gymnasium spec (id, step limit), or None for an unregistered one."""
@@ -447,7 +349,7 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
             )
         if self.replay_buffer is None:
             self.replay_buffer = self._make_replay_buffer()
-        if self.verbose >= 1 and not _has_callback(callback, EpisodeTable):
+        if self.verbose >= 1 and not has_callback(callback, EpisodeTable):
             callback = [EpisodeTable(), *(callback if isinstance(callback, list) else [] if callback is None else [callback])]
         total_timesteps, callback = self._setup_learn(
             total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar
@@ -455,7 +357,7 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
         if not self._custom_logger and self.verbose < 2:
             # SB3 prints its whole logger table after every episode; the one row per episode above is what to read
             # (the table: verbose=2; TensorBoard and CSV outputs are kept).
-            self._logger.output_formats = [output for output in self._logger.output_formats if not _is_stdout_table(output)]
+            drop_stdout_table(self._logger)
         self._fit_progress = progress_bar
         callback.on_training_start(locals(), globals())
         assert self.env is not None
@@ -526,28 +428,9 @@ class RegularizedMPC(AgentArchive, EpisodeRecord, OffPolicyAlgorithm):  # type: 
         return self.policy.unscale_action(scaled_actions), scaled_actions
 
 
-def _spec_id(env: Any) -> str | None:
-    """The Gymnasium id of ``env`` (a gymnasium.Env or a VecEnv's first env), or None."""
-    spec = env.get_attr("spec", [0])[0] if isinstance(env, VecEnv) else getattr(env, "spec", None)
-    return spec.id if spec is not None else None
-
-
-# Settings whose constructor defaults are the generic ones a shipped config replaces (the "bare" constructor).
 _TUNED_DEFAULTS = {
     name: parameter.default
     for name, parameter in inspect.signature(RegularizedMPC.__init__).parameters.items()
     if parameter.default is not inspect.Parameter.empty
     and name not in ("env", "policy", "verbose", "seed", "device", "tensorboard_log", "stats_window_size", "_init_setup_model")
 }
-
-
-def _has_callback(callback: MaybeCallback, kind: type) -> bool:
-    """Whether ``callback`` (None, one, a list or a CallbackList, nested) holds one of ``kind``."""
-    if isinstance(callback, kind):
-        return True
-    children = callback if isinstance(callback, list) else getattr(callback, "callbacks", [])
-    return any(_has_callback(child, kind) for child in children)
-
-
-def _is_stdout_table(output: Any) -> bool:
-    return isinstance(output, HumanOutputFormat) and output.file is sys.stdout  # SB3's "stdout" format, made just now

@@ -1,0 +1,56 @@
+"""The agent's training settings checked for type and range, SB3-style, before anything is made."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from stable_baselines3.common.noise import ActionNoise
+
+from regmpc.common.checks import LIMITS, check_integer, check_number
+
+
+def check_training_settings(
+    learning_rate: Any,
+    buffer_size: Any,
+    batch_size: Any,
+    learning_starts: Any,
+    model_epochs: Any,
+    regularizer_epochs: Any,
+    model_val_fraction: Any,
+    action_noise: Any,
+    replay_buffer_kwargs: Any,
+    stats_window_size: Any,
+    tensorboard_log: Any,
+    verbose: Any,
+    seed: Any,
+) -> None:
+    """:raises ValueError: a training setting of the wrong type or out of range, naming the accepted range."""
+    check_integer("model_epochs", model_epochs)
+    if regularizer_epochs is not None:
+        check_integer("regularizer_epochs (None: model_epochs)", regularizer_epochs, *LIMITS["regularizer_epochs"])
+    if not (isinstance(model_val_fraction, int | float) and 0 <= model_val_fraction < 1):
+        raise ValueError(f"model_val_fraction must be in [0, 1), got {model_val_fraction!r}.")
+    check_integer("buffer_size", buffer_size)
+    check_integer("batch_size", batch_size)
+    if not callable(learning_rate):
+        check_number("learning_rate (or a schedule)", learning_rate, low=0, strict=True)
+    if learning_starts is not None:
+        check_integer("learning_starts", learning_starts)
+    check_integer("stats_window_size", stats_window_size, 1)
+    check_integer("verbose", verbose, 0)
+    if seed is not None:
+        check_integer("seed", seed, 0, 2**32 - 1)
+    if action_noise is not None and not isinstance(action_noise, ActionNoise):
+        raise ValueError(
+            f"action_noise must be an SB3 ActionNoise (e.g. NormalActionNoise) or None, got {action_noise!r:.100}."
+        )
+    if tensorboard_log is not None and not isinstance(tensorboard_log, str):
+        raise ValueError(f"tensorboard_log must be a folder path (a string) or None, got {tensorboard_log!r:.100}.")
+    if replay_buffer_kwargs is not None and (
+        not isinstance(replay_buffer_kwargs, dict)
+        or set(replay_buffer_kwargs) - {"handle_timeout_termination"}
+        or not all(isinstance(value, bool) for value in replay_buffer_kwargs.values())
+    ):
+        raise ValueError(
+            f"replay_buffer_kwargs takes handle_timeout_termination (true or false) only, got {replay_buffer_kwargs!r:.100}."
+        )
