@@ -14,7 +14,7 @@ from collections.abc import Iterator
 from typing import Any
 
 from regmpc.common.archive import SavedFileError
-from regmpc.common.checks import is_integer
+from regmpc.common.checks import is_integer, is_number_list
 
 DAMAGED = "damaged"  # <out>/damaged/: what a campaign moved aside
 LOCKS = ".locks"  # <out>/.locks/: one lock file per run
@@ -32,12 +32,8 @@ def read_json_file(path: pathlib.Path, max_bytes: int = 64 * 2**20) -> Any:
         raise SavedFileError(path, "it is not JSON (damaged, or cut short by a full disk).") from None
 
 
-def _numbers(value: Any) -> bool:
-    return isinstance(value, list) and all(isinstance(x, int | float) and not isinstance(x, bool) for x in value)
-
-
 def _timing(value: Any) -> bool:
-    return isinstance(value, dict) and _numbers(list(value.values())) and all(isinstance(key, str) for key in value)
+    return isinstance(value, dict) and is_number_list(list(value.values())) and all(isinstance(key, str) for key in value)
 
 
 def read_result(path: pathlib.Path, run_id: str | None = None) -> dict[str, Any]:
@@ -52,7 +48,7 @@ def read_result(path: pathlib.Path, run_id: str | None = None) -> dict[str, Any]
         problem = f"it is a JSON {type(result).__name__}, not a run's result."
     elif run_id is not None and result.get("run_id") != run_id:
         problem = f"it is the result of run {result.get('run_id')!r:.100}, not of {run_id}."
-    elif not (is_integer(result.get("episodes")) and _numbers(result.get("train_returns"))):
+    elif not (is_integer(result.get("episodes")) and is_number_list(result.get("train_returns"))):
         problem = "its episodes or train_returns are missing or not numbers."
     elif not (isinstance(result.get("eval_mean"), int | float) and _timing(result.get("timing"))):
         problem = "its eval_mean or timing are missing or not numbers."
@@ -71,8 +67,8 @@ def read_progress(path: pathlib.Path) -> dict[str, Any]:
     ok = (
         isinstance(progress, dict)
         and isinstance(progress.get("run"), dict)
-        and _numbers(progress.get("returns"))
-        and _numbers(progress.get("lengths"))
+        and is_number_list(progress.get("returns"))
+        and is_number_list(progress.get("lengths"))
         and len(progress["returns"]) == len(progress["lengths"])
         and _timing(progress.get("timing"))
         and isinstance(progress.get("resumed"), list)

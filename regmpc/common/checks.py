@@ -42,6 +42,15 @@ def is_integer(value: Any) -> bool:
     return isinstance(value, numbers.Integral) and not isinstance(value, bool)
 
 
+def is_number_list(value: Any, length: int | None = None, finite: bool = False) -> bool:
+    """Whether ``value`` is a list of real numbers (not bools), of ``length`` when given, all finite with ``finite``."""
+    return (
+        isinstance(value, list)
+        and (length is None or len(value) == length)
+        and all(isinstance(x, numbers.Real) and not isinstance(x, bool) and (not finite or math.isfinite(x)) for x in value)
+    )
+
+
 def check_integer(name: str, value: Any, low: int | None = None, high: int | None = None) -> int:
     """``value`` as an int, if it is one in [low, high] (bounds from :data:`LIMITS` for the last word of
     ``name`` when not given).

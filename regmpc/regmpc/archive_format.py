@@ -11,7 +11,7 @@ import numpy as np
 from stable_baselines3.common.noise import ActionNoise, NormalActionNoise
 
 from regmpc.common.archive import ARCHIVE_MARKER, box_from_json, from_json
-from regmpc.common.checks import LIMITS, check_integer
+from regmpc.common.checks import LIMITS, check_integer, is_number_list
 from regmpc.common.rewards import get_reward_spec
 
 AGENT_FORMAT = "regmpc-agent-2"
@@ -85,18 +85,13 @@ def noise_from_json(data: Any, n_actions: int) -> ActionNoise | None:
     noise = data.get("NormalActionNoise") if isinstance(data, dict) and set(data) == {"NormalActionNoise"} else None
     if not isinstance(noise, dict) or set(noise) != {"mean", "sigma"}:
         raise ValueError(f"action_noise is saved as {{'NormalActionNoise': {{mean, sigma}}}} or null, got {data!r:.100}")
-    arrays = [np.asarray(noise[key], dtype=float) if _numbers(noise[key], n_actions) else None for key in ("mean", "sigma")]
+    arrays = [
+        np.asarray(noise[key], dtype=float) if is_number_list(noise[key], n_actions, finite=True) else None
+        for key in ("mean", "sigma")
+    ]
     if arrays[0] is None or arrays[1] is None:
         raise ValueError(f"action_noise's mean and sigma must be {n_actions} finite numbers each")
     return NormalActionNoise(arrays[0], arrays[1])
-
-
-def _numbers(value: Any, length: int) -> bool:
-    return (
-        isinstance(value, list)
-        and len(value) == length
-        and all(isinstance(item, int | float) and not isinstance(item, bool) and np.isfinite(item) for item in value)
-    )
 
 
 def is_agent_archive(data: dict[str, Any]) -> bool:
