@@ -15,6 +15,7 @@ import gymnasium as gym
 ENVIRONMENTS: dict[str, tuple[str, int]] = {
     "regmpc/TwoPhaseReactor-v0": ("regmpc_envs.two_phase_reactor:TwoPhaseReactorEnv", 300),
     "regmpc/AntGear30-v5": ("regmpc_envs.ant_gear30:AntGear30Env", 1000),
+    "regmpc/AntGear30Forward-v5": ("regmpc_envs.ant_gear30:AntGear30ForwardEnv", 1000),  # the paper's objective
     "regmpc/CartpoleSwingup-v0": ("regmpc_envs.pets_tasks:CartpoleSwingupEnv", 200),
     "regmpc/Reacher7DoF-v0": ("regmpc_envs.pets_tasks:Reacher7DoFEnv", 150),
     "regmpc/Pusher7DoF-v0": ("regmpc_envs.pets_tasks:Pusher7DoFEnv", 150),  # PETS's XML: the object cannot be pushed

@@ -11,11 +11,19 @@ from regmpc.common.rewards import known_reward, registered_reward_ids
 
 # Proxies (velocity from observations, see regmpc.rewards): the mean absolute error allowed, as a
 # fraction of the reward's standard deviation on random actions (measured: 0.23, 0.06, 0.003, 0.013).
-PROXY_TOLERANCE = {"HalfCheetah-v5": 0.3, "Ant-v5": 0.1, "Hopper-v5": 0.02, "Walker2d-v5": 0.03, "regmpc/AntGear30-v5": 0.1}
+PROXY_TOLERANCE = {
+    "HalfCheetah-v5": 0.3,
+    "Ant-v5": 0.1,
+    "Hopper-v5": 0.02,
+    "Walker2d-v5": 0.03,
+    "regmpc/AntGear30-v5": 0.1,
+    "regmpc/AntGear30Forward-v5": 0.1,
+}
 GYMNASIUM_TASKS = ["HalfCheetah-v5", "Ant-v5", "Hopper-v5", "Walker2d-v5", "Pusher-v5", "InvertedPendulum-v5", "Pendulum-v1"]
 # The project's own: gear-30 Ant by id (it is Gymnasium's Ant), the others through torch_reward_functions().
 PROJECT_TASKS = [
     "regmpc/AntGear30-v5",
+    "regmpc/AntGear30Forward-v5",
     "regmpc/TwoPhaseReactor-v0",
     "regmpc/CartpoleSwingup-v0",
     "regmpc/Reacher7DoF-v0",

@@ -57,6 +57,12 @@ def read_result(path: pathlib.Path, run_id: str | None = None) -> dict[str, Any]
     return result
 
 
+def _stats(stats: Any, n_episodes: int) -> bool:
+    return isinstance(stats, dict) and all(
+        isinstance(key, str) and is_number_list(values) and len(values) == n_episodes for key, values in stats.items()
+    )
+
+
 def read_progress(path: pathlib.Path) -> dict[str, Any]:
     """A checkpoint's ``progress.json``, checked: the run, its episodes' returns and lengths, the
     seconds so far and where it resumed before.
@@ -72,6 +78,7 @@ def read_progress(path: pathlib.Path) -> dict[str, Any]:
         and len(progress["returns"]) == len(progress["lengths"])
         and _timing(progress.get("timing"))
         and isinstance(progress.get("resumed"), list)
+        and _stats(progress.get("stats", {}), len(progress["returns"]))
     )
     if not ok:
         raise SavedFileError(path, "it is not a checkpoint's progress (run, returns, lengths, timing, resumed).")

@@ -39,6 +39,7 @@ from regmpc.app.bench_checkpoint import (
     resume,
     resume_seed,
 )
+from regmpc.app.bench_env import EpisodeStats, TimedEnv
 from regmpc.app.bench_files import move_aside, read_result, run_lock
 from regmpc.app.bench_grid import RunSpec, changed_fields, load_grid, run_record
 from regmpc.common.archive import SavedFileError, atomic_destination
@@ -50,28 +51,6 @@ from regmpc.models.frozen import resolve_planning_dtype
 RESULT = "result.json"
 AGENT = "agent.zip"  # the final agent of a RegularizedMPC-family run
 REPLAY_BUFFER = "replay_buffer.npz"  # and the transitions it trained on
-
-
-class TimedEnv(gym.Wrapper):
-    """Adds up the seconds spent in the wrapped environment's ``step`` and ``reset``."""
-
-    def __init__(self, env: gym.Env) -> None:
-        super().__init__(env)
-        self.seconds = 0.0
-
-    def step(self, action: Any) -> Any:
-        started = time.perf_counter()
-        try:
-            return self.env.step(action)
-        finally:
-            self.seconds += time.perf_counter() - started
-
-    def reset(self, **kwargs: Any) -> Any:
-        started = time.perf_counter()
-        try:
-            return self.env.reset(**kwargs)
-        finally:
-            self.seconds += time.perf_counter() - started
 
 
 class EpisodePrinter(BaseCallback):
@@ -184,7 +163,8 @@ def execute(spec: RunSpec, out: pathlib.Path, threads: int, checkpoint_every_s: 
     from stable_baselines3.common.monitor import Monitor
 
     timed = TimedEnv(gym.make(spec.task, **spec.env_kwargs))
-    env = Monitor(timed, str(folder / "monitor.csv"), override_existing=resumed is None)
+    stats = EpisodeStats(timed)
+    env = Monitor(stats, str(folder / "monitor.csv"), override_existing=resumed is None)
     if resumed is None:
         agent = make_agent(spec, env)
     else:
@@ -202,7 +182,10 @@ def execute(spec: RunSpec, out: pathlib.Path, threads: int, checkpoint_every_s: 
     def bookkeeping() -> dict[str, Any]:
         returns, lengths = env.get_episode_rewards(), env.get_episode_lengths()
         episodes = {"returns": progress["returns"] + returns, "lengths": progress["lengths"] + lengths}
-        return {**progress, **episodes, "timing": timing_so_far()}
+        earlier_stats = progress.get("stats", {})
+        columns = {key: earlier_stats.get(key, []) + values for key, values in stats.columns().items()}
+        complete = {key: values for key, values in columns.items() if len(values) == len(episodes["returns"])}
+        return {**progress, **episodes, "stats": complete, "timing": timing_so_far()}
 
     callbacks: list[BaseCallback] = [EpisodePrinter(spec.run_id, len(progress["returns"]))]
     if is_resumable(agent):
@@ -210,9 +193,7 @@ def execute(spec: RunSpec, out: pathlib.Path, threads: int, checkpoint_every_s: 
     agent.learn(spec.timesteps - agent.num_timesteps, callback=callbacks, reset_num_timesteps=not progress["resumed"])
     final = bookkeeping()
     returns, lengths, timing = final["returns"], final["lengths"], final["timing"]
-    rows = ["episode,return,length", *(f"{i + 1},{r:.6g},{n}" for i, (r, n) in enumerate(zip(returns, lengths)))]
-    with atomic_destination(folder / "episodes.csv") as temporary:
-        temporary.write_text("\n".join(rows) + "\n")
+    write_episodes_csv(folder / "episodes.csv", returns, lengths, final["stats"])
     timing["other_s"] = timing["total_s"] - sum(value for key, value in timing.items() if key != "total_s")
     write_json(folder / "timing.json", timing)
     if hasattr(agent, "episode_history"):
@@ -242,6 +223,19 @@ def execute(spec: RunSpec, out: pathlib.Path, threads: int, checkpoint_every_s: 
     write_json(folder / RESULT, result)
     remove_checkpoints(folder)
     return result
+
+
+def write_episodes_csv(
+    path: pathlib.Path, returns: Sequence[float], lengths: Sequence[int], stats: dict[str, list[float]]
+) -> None:
+    """``episode,return,length`` and each of :data:`regmpc.app.bench_env.EPISODE_STATS` the run had, a row per episode."""
+    header = ",".join(["episode", "return", "length", *stats])
+    rows = [
+        ",".join([str(i + 1), f"{r:.6g}", str(n), *(f"{values[i]:.6g}" for values in stats.values())])
+        for i, (r, n) in enumerate(zip(returns, lengths))
+    ]
+    with atomic_destination(path) as temporary:
+        temporary.write_text("\n".join([header, *rows]) + "\n")
 
 
 def now() -> str:

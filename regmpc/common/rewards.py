@@ -129,6 +129,11 @@ def ant_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) 
     return _mean_velocity(obs, next_obs, 13) + healthy - _control_cost(action, ANT_CONTROL_COST) - contact_cost
 
 
+def ant_forward_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
+    """The paper's Ant objective: forward velocity less the control cost, no healthy bonus."""
+    return _mean_velocity(obs, next_obs, 13) - _control_cost(action, ANT_CONTROL_COST)
+
+
 def ant_termination(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
     return ~ant_healthy(next_obs)
 
@@ -213,6 +218,11 @@ for _env_id, _spec in {
 
 # gear-30 Ant is Gymnasium's Ant with a fifth of its motors' gear (30, not 150): the same observations and reward.
 register_reward("regmpc/AntGear30-v5", _REGISTRY["Ant-v5"])
+# The paper's objective, paid by regmpc/AntGear30Forward-v5, or planned on while the env pays Ant-v5's reward
+# (reward_fn="regmpc/AntGear30Forward-v5"): without the +1 a step for staying up, standing still earns nothing.
+register_reward(
+    "regmpc/AntGear30Forward-v5", RewardSpec(ant_forward_reward, ant_termination, exact=False, note=_VELOCITY_PROXY)
+)
 
 
 def known_reward(vec_env: Any) -> RewardSpec | None:

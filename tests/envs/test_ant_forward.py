@@ -1,0 +1,54 @@
+"""regmpc/AntGear30Forward-v5 pays the paper's Ant objective and reports what Ant-v5 would have paid;
+a benchmark run's episodes.csv shows the forward velocity and that Ant-v5 return."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import regmpc  # noqa: F401  (registers the project's environments)
+from regmpc.app.bench_env import EpisodeStats
+from regmpc.app.bench_run import write_episodes_csv
+
+
+def test_the_forward_ant_pays_velocity_less_control_and_keeps_ant_v5s_reward_and_ending():
+    forward, standard = gym.make("regmpc/AntGear30Forward-v5"), gym.make("regmpc/AntGear30-v5")
+    forward.reset(seed=3), standard.reset(seed=3)
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        action = rng.uniform(-1, 1, 8)
+        obs_f, reward_f, done_f, _, info_f = forward.step(action)
+        obs_s, reward_s, done_s, _, info_s = standard.step(action)
+        np.testing.assert_array_equal(obs_f, obs_s)
+        assert reward_f == pytest.approx(info_s["x_velocity"] - 0.5 * float(np.sum(action**2)))
+        assert info_f["ant_v5_reward"] == reward_s and done_f == done_s
+        if done_s:
+            break
+
+
+def test_episode_stats_give_one_number_per_episode_and_reach_episodes_csv(tmp_path):
+    env = EpisodeStats(gym.make("regmpc/AntGear30Forward-v5", max_episode_steps=20))
+    velocities, paid = [], []
+    for episode in range(2):
+        env.reset(seed=episode)
+        steps = []
+        while True:
+            _, _, terminated, truncated, info = env.step(env.action_space.sample())
+            steps.append(info)
+            if terminated or truncated:
+                break
+        velocities.append(np.mean([info["x_velocity"] for info in steps]))
+        paid.append(np.sum([info["ant_v5_reward"] for info in steps]))
+    columns = env.columns()
+    assert columns["forward_velocity"] == pytest.approx(velocities) and columns["ant_v5_return"] == pytest.approx(paid)
+    write_episodes_csv(tmp_path / "episodes.csv", [1.0, 2.0], [20, 20], columns)
+    lines = (tmp_path / "episodes.csv").read_text().splitlines()
+    assert lines[0] == "episode,return,length,forward_velocity,ant_v5_return" and len(lines) == 3
+    assert float(lines[2].split(",")[3]) == pytest.approx(velocities[1], rel=1e-5)
+
+
+def test_an_env_without_those_infos_has_no_extra_columns():
+    env = EpisodeStats(gym.make("Pendulum-v1", max_episode_steps=5))
+    env.reset(seed=0)
+    for _ in range(5):
+        env.step(env.action_space.sample())
+    assert env.finished == 1 and env.columns() == {}
