@@ -13,22 +13,14 @@ from stable_baselines3.common.noise import ActionNoise, NormalActionNoise
 from regmpc.common.archive import ARCHIVE_MARKER, box_from_json, from_json
 from regmpc.common.checks import LIMITS, check_integer, is_number_list
 from regmpc.common.rewards import get_reward_spec
+from regmpc.regmpc.policies import MPCSettings
 
 AGENT_FORMAT = "regmpc-agent-2"
-# The constructor's settings a saved agent keeps (beside the reward and termination functions).
-SETTINGS = (
-    "planner",
-    "planner_kwargs",
-    "horizon",
-    "regularizer",
-    "reg_weight",
-    "regularizer_kwargs",
+# The constructor's settings a saved agent keeps (beside the reward and termination functions): the
+# policy's planning settings, one list with MPCSettings, and the training settings the agent reads at every fit.
+FUNCTIONS = ("reward_fn", "termination_fn")
+TRAINING_SETTINGS = (
     "regularizer_epochs",
-    "dynamics",
-    "dynamics_kwargs",
-    "n_particles",
-    "propagation",
-    "planning_dtype",
     "model_epochs",
     "learning_rate",
     "batch_size",
@@ -40,6 +32,7 @@ SETTINGS = (
     "verbose",
     "stats_window_size",
 )
+SETTINGS = (*(name for name in MPCSettings.names() if name not in FUNCTIONS), *TRAINING_SETTINGS)
 ATTRIBUTE = {"stats_window_size": "_stats_window_size"}  # where SB3 keeps a setting under another name
 # The constructor's keywords an archive does not keep as settings, and why (tests/test_saved_files.py
 # checks that every keyword is saved or named here).
@@ -64,7 +57,6 @@ PROGRESS = (
     "last_fit_metrics",
     "learning_starts",
 )
-FUNCTIONS = ("reward_fn", "termination_fn")
 # An agent saved before a setting existed keeps planning as it did when it was saved.
 BEFORE_0_3 = {"planning_dtype": "float32"}
 

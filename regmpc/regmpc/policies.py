@@ -5,6 +5,7 @@ a product a hundredfold, and the SiLU networks make them."""
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import hashlib
 import threading
@@ -77,6 +78,9 @@ class MPCSettings:
         return tuple(item.name for item in fields(cls))
 
 
+# The settings a built policy reads at every planning step: changing them on a built agent takes effect.
+LIVE_SETTINGS = ("reg_weight", "n_particles", "propagation")
+
 Result = TypeVar("Result")
 _ONE_AT_A_TIME = threading.RLock()
 
@@ -125,19 +129,12 @@ class MPCPolicy(BasePolicy):
         self.dynamics = make_dynamics(settings.dynamics, self.obs_dim, self.act_dim, learn_reward, settings.dynamics_kwargs)
         self.regularizer = make_regularizer(settings.regularizer, self.obs_dim, self.act_dim, settings.regularizer_kwargs)
         self.planner = make_planner(settings.planner, settings.planner_kwargs)
-        if self.planner.candidates * settings.n_particles > MAX_PLANNING_ROWS:
-            raise ValueError(
-                f"{self.planner.candidates} candidates x {settings.n_particles} particles would put "
-                f"{self.planner.candidates * settings.n_particles} rows through the model per planning step; "
-                f"at most {MAX_PLANNING_ROWS} are planned with (a smaller population or fewer particles)."
-            )
         if self.regularizer is not None and self.regularizer.window > settings.horizon:
             raise ValueError(
                 f"The regulariser's window ({self.regularizer.window} steps) is longer than the horizon ({settings.horizon}): "
                 "no window would fit in a plan and the penalty would always be zero. Use a window <= horizon."
             )
-        # Fails here, not at the first plan, when the particles do not fit the model.
-        self.dynamics.planning_step(self._empty_history(1), settings.n_particles, settings.propagation)
+        self._check_particles(settings)
         self.state_layout = PlanStateLayout(
             settings.horizon, self.obs_dim, self.act_dim, self.planner.n_kept, self.dynamics.history_length(settings.horizon)
         )
@@ -145,6 +142,32 @@ class MPCPolicy(BasePolicy):
         self.last_plan_info: dict[str, Any] = {}
         self.planning_seed: int | None = None
         self.generator: torch.Generator | None = None
+
+    def _check_particles(self, settings: MPCSettings) -> None:
+        """Fails here, not at the first plan, when the particles do not fit the model or the planning step."""
+        if self.planner.candidates * settings.n_particles > MAX_PLANNING_ROWS:
+            raise ValueError(
+                f"{self.planner.candidates} candidates x {settings.n_particles} particles would put "
+                f"{self.planner.candidates * settings.n_particles} rows through the model per planning step; "
+                f"at most {MAX_PLANNING_ROWS} are planned with (a smaller population or fewer particles)."
+            )
+        self.dynamics.planning_step(self._empty_history(1), settings.n_particles, settings.propagation)
+
+    def change_settings(self, **changes: Any) -> None:
+        """Plan from now on with ``changes`` (names in :data:`LIVE_SETTINGS`), checked as at construction.
+
+        :raises ValueError: a name outside :data:`LIVE_SETTINGS` (what the built networks, the planner or the
+            plan state's layout depend on), or a value the constructor would refuse.
+        """
+        fixed = sorted(set(changes) - set(LIVE_SETTINGS))
+        if fixed:
+            raise ValueError(
+                f"{', '.join(fixed)} cannot change once the policy is built (its networks, planner and plan state were "
+                f"made for them); these can: {', '.join(LIVE_SETTINGS)}. Make a new agent, or pass the setting to load()."
+            )
+        settings = dataclasses.replace(self.settings, **changes)
+        self._check_particles(settings)
+        self.settings = settings
 
     def seed_planning(self, seed: int | None) -> None:
         """Own a generator for every random draw of planning, seeded with ``seed`` (None: draw from

@@ -27,6 +27,7 @@ from regmpc.common.reporting import EpisodeTable, drop_stdout_table, has_callbac
 from regmpc.common.rewards import RewardSpec, known_reward, named_reward
 from regmpc.regmpc.episode_record import EpisodeRecord
 from regmpc.regmpc.legacy import LEGACY_NAMES, translate_agent_attributes
+from regmpc.regmpc.live_settings import LiveSettings
 from regmpc.regmpc.policies import MPCPolicy, MPCSettings
 from regmpc.regmpc.saving import AgentArchive
 from regmpc.regmpc.settings_checks import check_training_settings
@@ -38,7 +39,7 @@ SelfRegularizedMPC = TypeVar("SelfRegularizedMPC", bound="RegularizedMPC")
 DEFAULT_EPISODE_LENGTH = 1000
 
 
-class RegularizedMPC(AgentArchive, ShippedConfigs, EpisodeRecord, OffPolicyAlgorithm):  # type: ignore[misc]  # save/load: another format than SB3's
+class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, OffPolicyAlgorithm):  # type: ignore[misc]  # save/load: another format than SB3's
     """Model-predictive control on a learned dynamics model, regularised by a denoising autoencoder.
 
     Training follows the paper's Algorithm 1: random actions for ``learning_starts`` steps, then
