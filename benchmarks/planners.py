@@ -35,16 +35,13 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import torch
-import yaml
 
 from regmpc import RegularizedMPC
-from regmpc.common.buffers import EpisodeReplayBuffer
-from regmpc.common.configs import ZOO_ONLY_KEYS
+from regmpc.bench.plan_quality import ENV_ID, planner_settings, real_return, start_states, train_model
 from regmpc.planning import planner_names
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 CACHE = ROOT / "benchmarks" / "cache" / "halfcheetah_model.zip"
-ENV_ID = "HalfCheetah-v5"
 
 
 class CountingObjective:
@@ -56,62 +53,6 @@ class CountingObjective:
     def __call__(self, actions: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any]]:
         self.sequences += actions.shape[1]
         return self.objective(actions)
-
-
-def planner_settings(planner: str) -> dict[str, Any]:
-    """The planning settings of the planner's HalfCheetah-v5 zoo entry (its defaults without one)."""
-    config = ROOT / "zoo_configs" / ("regmpc.yml" if planner == "cem" else f"regmpc_{planner}.yml")
-    entries = yaml.safe_load(config.read_text()) if config.exists() else {}
-    # properties of the trained model (one network here), not of planning
-    model_keys = {"model_epochs", "regularizer_kwargs", "dynamics_kwargs", "regularizer_epochs", "n_particles", "propagation"}
-    dropped = {*ZOO_ONLY_KEYS, *model_keys}
-    settings = {key: value for key, value in entries.get(ENV_ID, {}).items() if key not in dropped}
-    return {"planner": planner, "reg_weight": 1.0, **settings}
-
-
-def train_model(path: pathlib.Path, data_steps: int, epochs: int, seed: int) -> None:
-    """Random-action data, then one fit of the dynamics model and the DAE, saved to ``path``."""
-    env = gym.make(ENV_ID)
-    agent = RegularizedMPC(env, regularizer="dae", regularizer_kwargs=dict(noise_std=0.1), seed=seed)
-    buffer = EpisodeReplayBuffer(data_steps, env.observation_space, env.action_space, device="cpu")
-    obs, _ = env.reset(seed=seed)
-    env.action_space.seed(seed)
-    for _ in range(data_steps):
-        action = env.action_space.sample()  # HalfCheetah's actions span [-1, 1]: already scaled
-        next_obs, reward, terminated, truncated, _ = env.step(action)
-        buffer.add(obs[None], next_obs[None], action[None], np.array([reward]), np.array([terminated or truncated]), [{}])
-        obs = env.reset()[0] if terminated or truncated else next_obs
-    print(f"training the model and the DAE on {data_steps} random transitions, {epochs} epochs")
-    metrics = agent.policy.fit(buffer, epochs=epochs, batch_size=256, learning_rate=1e-3, progress=True)
-    print("  " + ", ".join(f"{key} {value:.4g}" for key, value in metrics.items()))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    agent.save(path)
-
-
-def start_states(count: int) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """(qpos, qvel, observation) after i * 25 random steps from reset(seed=i)."""
-    env = gym.make(ENV_ID)
-    states = []
-    for i in range(count):
-        obs, _ = env.reset(seed=i)
-        env.action_space.seed(i)
-        for _ in range(25 * i):
-            obs = env.step(env.action_space.sample())[0]
-        data = env.unwrapped.data  # type: ignore[attr-defined]
-        states.append((data.qpos.copy(), data.qvel.copy(), obs))
-    return states
-
-
-def real_return(env: gym.Env, qpos: np.ndarray, qvel: np.ndarray, actions: np.ndarray) -> float:
-    env.reset(seed=0)
-    env.unwrapped.set_state(qpos, qvel)  # type: ignore[attr-defined]
-    total = 0.0
-    for action in actions:
-        _, reward, terminated, _, _ = env.step(action)
-        total += float(reward)
-        if terminated:
-            break
-    return total
 
 
 def measure(agent: RegularizedMPC, states: list, env: gym.Env, rounds: int) -> dict[str, float]:

@@ -17,15 +17,17 @@ standard error over start states:
 from __future__ import annotations
 
 import argparse
+import pathlib
 
 import gymnasium as gym
 import numpy as np
 import torch
-from planners import CACHE, ENV_ID, planner_settings, real_return, start_states, train_model
 
 from regmpc import RegularizedMPC
+from regmpc.bench.plan_quality import ENV_ID, planner_settings, real_return, start_states, train_model
 from regmpc.models.frozen import FLOAT32, Precision
 
+CACHE = pathlib.Path(__file__).resolve().parent / "cache" / "halfcheetah_model.zip"  # the one planners.py trains
 PRECISIONS = {"float32": FLOAT32, "bfloat16": Precision(torch.bfloat16)}
 
 

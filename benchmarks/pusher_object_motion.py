@@ -22,7 +22,7 @@ import numpy as np
 from regmpc_envs import ENVIRONMENTS
 from regmpc_envs.pets_tasks import PUSHER_GOAL
 
-from regmpc.app.bench_run import write_json
+from regmpc.bench.run import write_json
 
 EPISODE_STEPS = ENVIRONMENTS["regmpc/Pusher7DoF-v1"][1]  # v0's too
 OBJECT, TIP = slice(17, 20), slice(14, 17)

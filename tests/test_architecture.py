@@ -18,8 +18,10 @@ FLOORS = {
     "regmpc.regmpc": 2,
     "regmpc.pets": 3,
     "regmpc.experiments": 4,
-    "regmpc.app": 5,  # the command line dispatches to the experiments too
-    "regmpc": 6,  # __init__ and __main__: the front door
+    "regmpc.zoo": 4,  # the bridge to rl_zoo3: the zoo's algorithm names for RegularizedMPC and PETS
+    "regmpc.bench": 5,  # the benchmark runner: grids of zoo algorithms
+    "regmpc.app": 6,  # the command line dispatches to the experiments and the bench too
+    "regmpc": 7,  # __init__ and __main__: the front door
 }
 
 
@@ -114,3 +116,29 @@ def test_one_progress_bar_style():
         for path in [*PACKAGE.rglob("*.py"), *envs.rglob("*.py")]
     }
     assert {path: names for path, names in drawing.items() if names} == {"regmpc/common/progress.py": ["tqdm", "tqdm.rich"]}
+
+
+def test_benchmark_scripts_stand_on_the_package_alone():
+    """benchmarks/ is the top floor: its scripts import the package (whose floors are checked above),
+    never each other through sys.path, and only modules that exist (test_benchmark_scripts runs them)."""
+    benchmarks = PACKAGE.parent / "benchmarks"
+    scripts = [*benchmarks.glob("*.py"), *benchmarks.glob("probes/*.py")]
+    stems = {path.stem for path in scripts}
+    from_each_other = {
+        str(path.relative_to(benchmarks)): sorted(
+            name for stem in stems for name in imports_of(path, package=stem) if stem != path.stem
+        )
+        for path in scripts
+    }
+    assert scripts and not {path: names for path, names in from_each_other.items() if names}
+    missing = {
+        str(path.relative_to(benchmarks)): sorted(
+            target for target in imports_of(path) if floor_of(target) and not _exists(target)
+        )
+        for path in scripts
+    }
+    assert not {path: targets for path, targets in missing.items() if targets}
+
+
+def _exists(module: str) -> bool:
+    return module in GRAPH or module.rsplit(".", 1)[0] in GRAPH

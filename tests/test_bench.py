@@ -11,8 +11,8 @@ import torch
 
 import regmpc
 from regmpc import RegularizedMPC
-from regmpc.app.bench_grid import load_grid
 from regmpc.app.cli import main
+from regmpc.bench.grid import load_grid
 from regmpc.common.evaluation import evaluate
 
 SMOKE = pathlib.Path(__file__).parent.parent / "benchmarks" / "grids" / "smoke.yml"
@@ -269,7 +269,7 @@ def test_on_ray_each_run_is_a_task_and_the_results_are_the_same_files(tmp_path, 
 def test_the_report_without_rliable_names_the_extra(tmp_path, monkeypatch):
     import importlib.util
 
-    from regmpc.app.bench_report import report
+    from regmpc.bench.report import report
 
     find_spec = importlib.util.find_spec
     monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "rliable" else find_spec(name, *a))
@@ -294,7 +294,7 @@ def test_a_report_of_named_agents_draws_and_tabulates_only_them(campaign, tmp_pa
 def test_a_report_regenerated_from_the_same_runs_prints_the_same_intervals():
     import numpy as np
 
-    from regmpc.app.bench_report import curve_band, interval
+    from regmpc.bench.report import curve_band, interval
 
     scores = np.array([3519.0, 5098.0, 3637.0])
     assert interval(scores) == interval(scores)

@@ -6,9 +6,9 @@ import pathlib
 
 import pytest
 
-from regmpc.app.bench_checkpoint import RunCheckpoint
-from regmpc.app.bench_grid import load_grid
-from regmpc.app.bench_run import execute
+from regmpc.bench.checkpoint import RunCheckpoint
+from regmpc.bench.grid import load_grid
+from regmpc.bench.run import execute
 
 SMOKE = pathlib.Path(__file__).parent.parent / "benchmarks" / "grids" / "smoke.yml"
 

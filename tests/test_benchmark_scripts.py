@@ -6,8 +6,7 @@ import subprocess
 import sys
 
 BENCHMARKS = pathlib.Path(__file__).parent.parent / "benchmarks"
-SCRIPTS = sorted(BENCHMARKS.glob("*.py"))
-HELPERS = ("oracle_mpc.py",)  # imported by the oracle scripts, not run
+SCRIPTS = sorted([*BENCHMARKS.glob("*.py"), *BENCHMARKS.glob("probes/*.py")])
 
 # One process for all of them: each --help as `python SCRIPT --help` would run it, without paying
 # for torch's import once per script.
@@ -28,11 +27,11 @@ for path in sys.argv[1:]:
 
 def test_the_index_lists_every_script():
     index = (BENCHMARKS / "README.md").read_text()
-    assert SCRIPTS and all(f"`{script.name}`" in index for script in SCRIPTS)
+    assert SCRIPTS and all(f"`{script.relative_to(BENCHMARKS).as_posix()}`" in index for script in SCRIPTS)
 
 
 def test_every_script_answers_help():
-    scripts = [str(script) for script in SCRIPTS if script.name not in HELPERS]
+    scripts = [str(script) for script in SCRIPTS]
     result = subprocess.run([sys.executable, "-c", RUN_EACH, *scripts], capture_output=True, text=True, cwd=BENCHMARKS.parent)
     assert result.returncode == 0, result.stderr[-3000:]
     assert result.stdout.count("ok ") == len(scripts)

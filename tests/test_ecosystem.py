@@ -11,9 +11,9 @@ from stable_baselines3.common.noise import NormalActionNoise
 
 from regmpc import RegularizedMPC
 from regmpc.app.cli import main
-from regmpc.app.zoo import with_shipped_config, zoo_algorithms
 from regmpc.common.configs import shipped_config
 from regmpc.version import __version__
+from regmpc.zoo import with_shipped_config, zoo_algorithms
 from tests.helpers import small_planner, tiny_networks
 
 TINY = dict(horizon=6, planner_kwargs=small_planner("cem", 32, 4, 3), model_epochs=3, batch_size=32, **tiny_networks([32]))

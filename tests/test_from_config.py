@@ -56,7 +56,7 @@ def test_a_bare_constructor_on_an_id_with_a_shipped_entry_says_once_how_to_get_i
 def test_the_front_pages_first_example_builds_the_benchmarked_agent():
     import pathlib
 
-    from regmpc.app.bench_grid import load_grid
+    from regmpc.bench.grid import load_grid
 
     grid = pathlib.Path(__file__).parent.parent / "benchmarks" / "grids" / "halfcheetah.yml"
     benchmarked = next(spec for spec in load_grid(grid) if spec.agent == "adam_dae")  # the README's headline row

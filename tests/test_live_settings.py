@@ -32,7 +32,10 @@ def test_particles_and_propagation_change_and_are_checked_as_at_construction(age
     assert agent.n_particles == 3 and agent.policy.settings.n_particles == 3  # a refused change leaves both as they were
 
 
-@pytest.mark.parametrize("name, value", [("horizon", 9), ("planner", "adam"), ("regularizer", "none"), ("dynamics_kwargs", {})])
+FIXED = [("horizon", 9), ("planner", "adam"), ("regularizer", "none"), ("dynamics_kwargs", {})]
+
+
+@pytest.mark.parametrize("name, value", FIXED)
 def test_what_the_built_networks_or_plan_state_depend_on_is_refused(agent, name, value):
     before = getattr(agent, name)
     with pytest.raises(ValueError, match=f"{name} cannot change once the policy is built.*reg_weight"):

@@ -6,7 +6,7 @@ import re
 
 import pytest
 
-from regmpc.app.bench_report import report
+from regmpc.bench.report import report
 
 ROOT = pathlib.Path(__file__).parent.parent
 RESULTS = ROOT / "benchmarks" / "results"

@@ -7,10 +7,10 @@ import pathlib
 
 import pytest
 
-from regmpc.app.bench_files import run_lock
-from regmpc.app.bench_grid import load_grid
-from regmpc.app.bench_run import execute, execute_with_retry, run_campaign
 from regmpc.app.cli import main
+from regmpc.bench.files import run_lock
+from regmpc.bench.grid import load_grid
+from regmpc.bench.run import execute, execute_with_retry, run_campaign
 from regmpc.common.archive import SavedFileError
 
 SMOKE = pathlib.Path(__file__).parent.parent / "benchmarks" / "grids" / "smoke.yml"

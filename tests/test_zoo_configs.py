@@ -5,9 +5,9 @@ import pathlib
 import pytest
 import yaml
 
-from regmpc.app.zoo import zoo_algorithms
 from regmpc.common.configs import ZOO_ONLY_KEYS
 from regmpc.common.rewards import get_reward_spec
+from regmpc.zoo import zoo_algorithms
 
 CONFIGS = pathlib.Path(__file__).parent.parent / "zoo_configs"
 ENTRIES = [

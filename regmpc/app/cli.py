@@ -9,6 +9,7 @@ import argparse
 import os
 import sys
 from collections.abc import Sequence
+from typing import Any
 
 import gymnasium as gym
 
@@ -26,19 +27,9 @@ from regmpc.app.commands import (
 from regmpc.common.mujoco_log import route_mujoco_warnings
 
 
-def build_parser() -> argparse.ArgumentParser:
-    from regmpc.app.demo import TIMESTEPS as DEMO_TIMESTEPS
-    from regmpc.experiments.reactor import OBJECTIVES, ReactorExperimentConfig
+def add_train(commands: Any) -> None:
+    """``regmpc train``: rl_zoo3's train for regmpc's algorithms, with the shipped config and a table per episode."""
     from regmpc.planning import planner_names
-
-    paper = ReactorExperimentConfig()
-
-    from regmpc.app.zoo import zoo_algorithms
-    from regmpc.version import __version__
-
-    parser = argparse.ArgumentParser(prog="regmpc", description="Model-based RL with DAE-regularised trajectory optimisation.")
-    parser.add_argument("--version", action="version", version=f"regmpc {__version__}")
-    commands = parser.add_subparsers(dest="command", required=True)
 
     train = commands.add_parser(
         "train",
@@ -60,6 +51,10 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--no-progress", action="store_true", help="no progress bar")
     train.set_defaults(run=command_train)
 
+
+def add_evaluate(commands: Any) -> None:
+    """``regmpc evaluate``: a saved policy's return, videos and JSON."""
+
     evaluate_parser = commands.add_parser("evaluate", help="evaluate a saved policy (RegularizedMPC or an SB3 model-free zip)")
     evaluate_parser.add_argument("path", help="saved agent (.zip)")
     evaluate_parser.add_argument("--env", required=True)
@@ -78,6 +73,11 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate_parser.add_argument("--no-progress", action="store_true")
     evaluate_parser.set_defaults(run=command_evaluate)
 
+
+def add_zoo(commands: Any) -> None:
+    """``regmpc zoo``: rl_zoo3's commands with regmpc's algorithms registered."""
+    from regmpc.zoo import zoo_algorithms
+
     algorithms = ", ".join(zoo_algorithms())
     zoo = commands.add_parser(
         "zoo",
@@ -88,6 +88,10 @@ def build_parser() -> argparse.ArgumentParser:
     zoo.add_argument("zoo_command", choices=("train", "enjoy", "record-video", "plots"))
     zoo.add_argument("zoo_arguments", nargs=argparse.REMAINDER, help="passed to rl_zoo3 unchanged")
     zoo.set_defaults(run=command_zoo)
+
+
+def add_plot(commands: Any) -> None:
+    """``regmpc plot``: learning curves, imagination vs reality, the optimisation figure, diagnostics."""
 
     plot = commands.add_parser(
         "plot",
@@ -125,6 +129,13 @@ def build_parser() -> argparse.ArgumentParser:
     diagnostics.add_argument("--trusted", action="store_true", help="allow a file that holds pickled objects")
     plot.set_defaults(run=command_plot)
 
+
+def add_reactor(commands: Any) -> None:
+    """``regmpc reactor``: the paper's Figure 1 experiment."""
+    from regmpc.experiments.reactor import OBJECTIVES, ReactorExperimentConfig
+
+    paper = ReactorExperimentConfig()
+
     reactor = commands.add_parser(
         "reactor", help="the paper's reactor experiment (Figure 1): open-loop plans with and without the DAE"
     )
@@ -146,6 +157,10 @@ def build_parser() -> argparse.ArgumentParser:
     reactor.add_argument("--output", default="reactor_output")
     reactor.add_argument("--no-progress", action="store_true")
     reactor.set_defaults(run=command_reactor)
+
+
+def add_bench(commands: Any) -> None:
+    """``regmpc bench run`` / ``report``: benchmark campaigns."""
 
     bench = commands.add_parser(
         "bench", help="benchmark campaigns: a resumable grid of (task, agent, seed) runs, and its report"
@@ -170,6 +185,10 @@ def build_parser() -> argparse.ArgumentParser:
     summary.add_argument("--tasks", nargs="+", metavar="ENV_ID", help="report only these tasks")
     bench.set_defaults(run=command_bench)
 
+
+def add_hub(commands: Any) -> None:
+    """``regmpc hub push`` / ``load``: the Hugging Face Hub."""
+
     hub = commands.add_parser("hub", help="share a saved agent on the Hugging Face Hub, or fetch one (the Zoo's layout)")
     hub_commands = hub.add_subparsers(dest="hub_command", required=True)
     hub_push = hub_commands.add_parser("push", help="package a saved agent with its model card and upload it")
@@ -186,11 +205,27 @@ def build_parser() -> argparse.ArgumentParser:
     hub_load.add_argument("-o", "--output", required=True, help="where to copy the agent (.zip)")
     hub.set_defaults(run=command_hub)
 
+
+def add_demo(commands: Any) -> None:
+    """``regmpc demo``: the main job on its embedded default."""
+    from regmpc.app.demo import TIMESTEPS as DEMO_TIMESTEPS
+
     demo = commands.add_parser("demo", help="the main job on its embedded default (under 10 minutes on 2 cores)")
     demo.add_argument("--output", default="demo_output", help="folder for the agent, figures and summary")
     demo.add_argument("--no-progress", action="store_true")
     demo.add_argument("--timesteps", type=int, default=DEMO_TIMESTEPS, help="training steps (shorter only for a smoke test)")
     demo.set_defaults(run=command_demo)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``regmpc`` parser: each subcommand's arguments come from its own ``add_<subcommand>``."""
+    from regmpc.version import __version__
+
+    parser = argparse.ArgumentParser(prog="regmpc", description="Model-based RL with DAE-regularised trajectory optimisation.")
+    parser.add_argument("--version", action="version", version=f"regmpc {__version__}")
+    commands = parser.add_subparsers(dest="command", required=True)
+    for add_subcommand in (add_train, add_evaluate, add_zoo, add_plot, add_reactor, add_bench, add_hub, add_demo):
+        add_subcommand(commands)
     return parser
 
 

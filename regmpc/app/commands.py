@@ -103,8 +103,9 @@ def command_train(args: argparse.Namespace) -> None:
     """``regmpc zoo train`` with friendly defaults: the algorithm from ``--planner``, the shipped
     config, a table row per episode, checks before the first step, and a copy of the result at
     ``--save``. Every other zoo flag (``-params``, ``--eval-freq``, ...) passes through."""
-    from regmpc.app.zoo import require_extra, run_zoo, zoo_algorithms
     from regmpc.common.configs import load_config, shipped_config
+    from regmpc.common.extras import require_extra
+    from regmpc.zoo import run_zoo, zoo_algorithms
 
     algo = args.algo or ("regmpc" if args.planner in (None, "cem") else f"regmpc_{args.planner}")
     if algo not in zoo_algorithms():
@@ -157,11 +158,11 @@ def command_train(args: argparse.Namespace) -> None:
 
 def command_bench(args: argparse.Namespace) -> None:
     if args.stage == "report":
-        from regmpc.app.bench_report import report
+        from regmpc.bench.report import report
 
         report(args.campaigns, args.output, args.curve_episodes, args.agents, args.tasks)
         return
-    from regmpc.app.bench_run import run_campaign
+    from regmpc.bench.run import run_campaign
 
     statuses = run_campaign(
         args.grid, args.out, args.workers, args.address, args.cpus_per_run, args.agents, args.seeds, args.tasks
@@ -172,9 +173,9 @@ def command_bench(args: argparse.Namespace) -> None:
 
 
 def command_evaluate(args: argparse.Namespace) -> None:
-    from regmpc.app.zoo import require_extra
     from regmpc.common.archive import atomic_destination
     from regmpc.common.evaluation import evaluate
+    from regmpc.common.extras import require_extra
 
     if args.episodes < 1:
         raise ValueError(f"--episodes must be at least 1, got {args.episodes}.")
@@ -231,7 +232,7 @@ def command_hub(args: argparse.Namespace) -> None:
 
 
 def command_zoo(args: argparse.Namespace) -> None:
-    from regmpc.app.zoo import run_zoo
+    from regmpc.zoo import run_zoo
 
     run_zoo(args.zoo_command, args.zoo_arguments)
 

@@ -78,7 +78,7 @@ def episode_history(source: str | pathlib.Path, trusted: bool = False) -> list[d
     """The per-episode rows of a run: a saved RegularizedMPC (.zip) or a ``regmpc bench`` run folder.
 
     :raises SavedFileError: the file that holds them is damaged."""
-    from regmpc.app.bench_files import read_json_file
+    from regmpc.bench.files import read_json_file
     from regmpc.common.archive import SavedFileError
 
     source = pathlib.Path(source)

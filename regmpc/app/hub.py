@@ -111,7 +111,7 @@ def package(
 
 def push(folder: str | pathlib.Path, repo_id: str, token: str | None = None) -> str:
     """Upload a folder from :func:`package` to the Hub repository ``repo_id`` (made if missing); return its URL."""
-    from regmpc.app.zoo import require_extra
+    from regmpc.common.extras import require_extra
 
     require_extra("huggingface_hub", "hub", "regmpc hub push")
     from huggingface_hub import HfApi
@@ -130,7 +130,7 @@ def agent_file(source: str | pathlib.Path) -> pathlib.Path:
     """
     folder = pathlib.Path(source)
     if not folder.is_dir():
-        from regmpc.app.zoo import require_extra
+        from regmpc.common.extras import require_extra
 
         require_extra("huggingface_hub", "hub", f"loading {source} from the Hub")
         from huggingface_hub import snapshot_download

@@ -34,7 +34,7 @@ def run_curve(run: pathlib.Path) -> tuple[np.ndarray, np.ndarray]:
         return data["timesteps"].astype(float), data["results"].mean(axis=1)
     if not any(run.glob("*.monitor.csv")):
         raise FileNotFoundError(f"{run} has no evaluations.npz or *.monitor.csv to plot.")
-    from regmpc.app.zoo import require_extra
+    from regmpc.common.extras import require_extra
 
     require_extra("pandas", "zoo", "reading monitor.csv")
     from stable_baselines3.common.monitor import load_results

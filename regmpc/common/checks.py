@@ -24,6 +24,7 @@ LIMITS: dict[str, tuple[int, int]] = {
     "window": (1, 1_000),
     "model_epochs": (1, 100_000),
     "regularizer_epochs": (1, 100_000),
+    "fit_samples": (1, 10**12),
     "batch_size": (1, 1_000_000),
     "buffer_size": (1, 100_000_000),
     "learning_starts": (0, 100_000_000),

@@ -4,7 +4,7 @@ A float32 below 1.2e-38 is subnormal, and x86 CPUs handle subnormal operands in 
 500 x 200 x 200 float32 product with subnormal inputs took 134 times as long on the project's
 machine (benchmarks/LOG.md). SiLU networks make them (SiLU(x) = x * sigmoid(x) is subnormal for x
 from about -108 to -92, its derivative from about -87 down), and on regmpc/AntGear30-v5 their
-share in the products grew a hundredfold or more per episode (benchmarks/ant_subnormals.py). The x86 flags FTZ and DAZ
+share in the products grew a hundredfold or more per episode (benchmarks/probes/ant_subnormals.py). The x86 flags FTZ and DAZ
 turn them into zeros, a change no controller can see; but the flags belong to each thread, and
 ``torch.set_flush_denormal`` sets only the calling one, so :func:`flush_denormals` also sets them
 on every thread of torch's OpenMP pool and puts every thread's flags back afterwards.

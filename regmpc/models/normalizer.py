@@ -11,7 +11,7 @@ from torch import nn
 # one-step error to 1e5-1e10 for every planner. Targets keep ``Normalizer``'s default: a small spread
 # there only scales the model's output down, so it is modelled.
 MIN_INPUT_STD = 1e-4
-MIN_STD = 1e-6  # what every other feature (a model's targets) counts as constant below; 0.5.1's for inputs too
+MIN_STD = 1e-6  # what every other feature (a model's targets) counts as constant below
 
 
 class Normalizer(nn.Module):

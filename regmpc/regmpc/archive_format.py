@@ -22,6 +22,7 @@ FUNCTIONS = ("reward_fn", "termination_fn")
 TRAINING_SETTINGS = (
     "regularizer_epochs",
     "model_epochs",
+    "fit_samples",
     "learning_rate",
     "batch_size",
     "model_val_fraction",

@@ -74,6 +74,10 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
         "bfloat16". Only the hidden layers change: states, rewards, penalties and the planner's
         statistics stay float32, and training is always float32. The recurrent model plans in float32.
     :param model_epochs: passes over all data after every episode ("Epochs": 100-1000 in the paper).
+    :param fit_samples: a bound on each fit's work, in samples (transitions x passes), for the model and the
+        regulariser alike: a fit over N transitions makes ``min(model_epochs, max(1, fit_samples // N))`` passes
+        (``regularizer_epochs`` likewise), so an episode's fitting time stops growing once the data passes
+        ``fit_samples / model_epochs`` transitions (until N reaches ``fit_samples``). None: ``model_epochs`` passes always.
     :param learning_rate: Adam learning rate of the dynamics model and the regulariser.
     :param batch_size: minibatch size of that training.
     :param model_val_fraction: share of transitions held out to report the model's validation error.
@@ -118,6 +122,7 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
         propagation: str = "expectation",
         planning_dtype: str = "auto",
         model_epochs: int = 100,
+        fit_samples: int | None = None,
         learning_rate: float | Schedule = 1e-3,
         batch_size: int = 256,
         model_val_fraction: float = 0.1,
@@ -165,6 +170,7 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
             learning_starts,
             model_epochs,
             regularizer_epochs,
+            fit_samples,
             model_val_fraction,
             action_noise,
             replay_buffer_kwargs,
@@ -212,6 +218,7 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
             regularizer_epochs,
             model_val_fraction,
         )
+        self.fit_samples = fit_samples
         self.reward_fn, self.termination_fn = reward_fn, termination_fn
         self.__dict__.update(legacy_settings)
         self._translate_settings(warn=True)
@@ -380,15 +387,17 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
         return self
 
     def train(self, gradient_steps: int, batch_size: int) -> None:
-        """Fit the dynamics model and the regulariser on the whole replay buffer (``model_epochs`` passes)."""
+        """Fit the dynamics model and the regulariser on the whole replay buffer (``model_epochs`` passes,
+        fewer where ``fit_samples`` bounds the fit)."""
         assert self.replay_buffer is not None
         self.policy.set_training_mode(True)
+        transitions = self.replay_buffer.size() * self.n_envs
         metrics = self.policy.fit(
             self.replay_buffer,
-            epochs=self.model_epochs,
+            epochs=self._passes(self.model_epochs, transitions),
             batch_size=batch_size,
             learning_rate=float(self.lr_schedule(self._current_progress_remaining)),
-            regularizer_epochs=self.regularizer_epochs,
+            regularizer_epochs=None if self.regularizer_epochs is None else self._passes(self.regularizer_epochs, transitions),
             val_fraction=self.model_val_fraction,
             progress=self.verbose >= 2 or getattr(self, "_fit_progress", False),  # the fit moves, not the steps
         )
@@ -401,6 +410,12 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
         self.logger.record("train/transitions", self.replay_buffer.size() * self.n_envs)
         for key, value in metrics.items():
             self.logger.record(f"train/{key}", value)
+
+    def _passes(self, epochs: int, transitions: int) -> int:
+        """Passes of a fit over ``transitions``: ``epochs``, at most ``fit_samples // transitions`` (and at least 1)."""
+        if self.fit_samples is None:
+            return epochs
+        return min(epochs, max(1, self.fit_samples // max(transitions, 1)))
 
     def _sample_action(
         self, learning_starts: int, action_noise: ActionNoise | None = None, n_envs: int = 1

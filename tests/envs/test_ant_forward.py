@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import regmpc  # noqa: F401  (registers the project's environments)
-from regmpc.app.bench_env import EpisodeStats
-from regmpc.app.bench_run import write_episodes_csv
+from regmpc.bench.episode_env import EpisodeStats
+from regmpc.bench.run import write_episodes_csv
 
 
 def test_the_forward_ant_pays_velocity_less_control_and_keeps_ant_v5s_reward_and_ending():
@@ -52,3 +52,16 @@ def test_an_env_without_those_infos_has_no_extra_columns():
     for _ in range(5):
         env.step(env.action_space.sample())
     assert env.finished == 1 and env.columns() == {}
+
+
+def test_the_report_tabulates_the_forward_velocity_of_runs_that_recorded_it(tmp_path):
+    from regmpc.bench.report import episode_column, velocity_table
+
+    write_episodes_csv(tmp_path / "episodes.csv", [0.0] * 10, [1000] * 10, {"forward_velocity": [0.1 * i for i in range(10)]})
+    velocity = episode_column(tmp_path / "episodes.csv", "forward_velocity")
+    assert velocity == pytest.approx([0.1 * i for i in range(10)])
+    assert episode_column(tmp_path / "episodes.csv", "ant_v5_return") is None
+    groups = {("regmpc/AntGear30-v5", "cem_dae"): [{"forward_velocity": velocity}], ("Pendulum-v1", "cem"): [{}]}
+    lines = velocity_table(groups)
+    assert lines[-1] == "| regmpc/AntGear30-v5 | cem_dae | 1 | 0.80 |"  # episodes 8-10: 0.7, 0.8, 0.9
+    assert velocity_table({("Pendulum-v1", "cem"): [{"forward_velocity": None}]}) == []

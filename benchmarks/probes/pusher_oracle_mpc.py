@@ -12,10 +12,10 @@ The score is the environment's own reward function (``Pusher7DoFEnv.torch_reward
 fingertip and object positions after each step, read by two position sensors added to a copy of
 the task's MuJoCo model (the copy simulates exactly as the task's model; sensors add no state).
 
-On v0 (PETS's XML) the object cannot be pushed (benchmarks/pusher_object_contact.py); v1 is the
+On v0 (PETS's XML) the object cannot be pushed (benchmarks/probes/pusher_object_contact.py); v1 is the
 default task.
 
-    python benchmarks/pusher_oracle_mpc.py --json benchmarks/results/pusher_oracle_mpc/v1_cem_500x5_h25_seed0.json
+    python benchmarks/probes/pusher_oracle_mpc.py --json benchmarks/results/pusher_oracle_mpc/v1_cem_500x5_h25_seed0.json
 """
 
 from __future__ import annotations
@@ -28,11 +28,11 @@ import mujoco
 import numpy as np
 import torch
 from mujoco import rollout
-from oracle_mpc import STATE_SPEC, oracle_parser, play, run_and_write
 from regmpc_envs import asset_path
 from regmpc_envs.pets_tasks import PUSHER_GOAL, Pusher7DoFEnv
 
 import regmpc  # noqa: F401  (registers the environments)
+from regmpc.bench.oracle import STATE_SPEC, oracle_parser, play, run_and_write
 
 TIP_AND_OBJECT = slice(14, 20)  # where the observation holds the fingertip's and the object's positions
 

@@ -20,9 +20,9 @@ from typing import Any
 
 import numpy as np
 
-from regmpc.app.bench_files import read_json_file, read_result
-from regmpc.app.bench_grid import RunSpec, changed_fields, configuration, load_grid
-from regmpc.app.bench_run import RESULT
+from regmpc.bench.files import read_json_file, read_result
+from regmpc.bench.grid import RunSpec, changed_fields, configuration, load_grid
+from regmpc.bench.run import RESULT
 from regmpc.common.archive import SavedFileError, atomic_destination
 
 BOOTSTRAP_REPS = 2000
@@ -45,7 +45,7 @@ def evaluated_with_replayed_draws(settings: dict[str, Any], outcome: dict[str, A
     agent of regmpc 0.5.0 or earlier, whose ``deterministic=True`` reseeded the planner with the
     agent's seed alone at every step, so every step planned from the same draws. Files written
     before evaluation.json named its version: the version that last resumed the run, else started it."""
-    from regmpc.app.zoo import zoo_algorithms
+    from regmpc.zoo import zoo_algorithms
 
     if settings["algo"] not in zoo_algorithms():
         return False
@@ -76,8 +76,25 @@ def _read_run(out: pathlib.Path, folder: pathlib.Path) -> tuple[dict[str, Any], 
         "timesteps": settings["timesteps"],
         "record": settings,
         "path": f"{out}/{folder.relative_to(out)}",
+        "forward_velocity": episode_column(folder / "episodes.csv", "forward_velocity"),
     }
     return run, settings
+
+
+def episode_column(path: pathlib.Path, column: str) -> list[float] | None:
+    """One column of a run's ``episodes.csv`` (a number per episode), or None where the run did not record it."""
+    try:
+        header, *rows = path.read_text().split()
+    except OSError:
+        return None
+    names = header.split(",")
+    if column not in names:
+        return None
+    index = names.index(column)
+    try:
+        return [float(row.split(",")[index]) for row in rows]
+    except (IndexError, ValueError):
+        raise SavedFileError(path, f"its {column} column is not a number per episode.") from None
 
 
 def read_runs(out: pathlib.Path, grid: Sequence[RunSpec] = ()) -> dict[tuple[str, str], list[dict[str, Any]]]:
@@ -98,6 +115,27 @@ def read_runs(out: pathlib.Path, grid: Sequence[RunSpec] = ()) -> dict[tuple[str
         agent = settings["agent"] + (EARLIER if spec is not None and changed_fields(settings, spec) else "")
         groups.setdefault((settings["task"], agent), []).append(run)
     return groups
+
+
+def velocity_table(groups: dict[tuple[str, str], list[dict[str, Any]]]) -> list[str]:
+    """Lines of a table of the torso's mean forward velocity over episodes 8-10 for the groups whose runs
+    all recorded it (MuJoCo locomotion: it shows walking whatever reward was paid); none without such groups."""
+    rows = []
+    for (task, agent), runs in sorted(groups.items()):
+        velocities = [run.get("forward_velocity") for run in runs]
+        if all(velocity is not None and len(velocity) >= 10 for velocity in velocities):
+            late = np.array([np.mean(velocity[7:10]) for velocity in velocities])  # type: ignore[index]
+            rows.append(f"| {task} | {agent} | {len(runs)} | {_cell(interval(late), 2)} |")
+    if not rows:
+        return []
+    return [
+        "",
+        "Mean forward velocity of the torso (m/s), episodes 8-10:",
+        "",
+        "| task | agent | seeds | eps 8-10 |",
+        "|---|---|---|---|",
+        *rows,
+    ]
 
 
 def is_earlier(agent: str) -> bool:
@@ -169,9 +207,9 @@ def curve_band(returns: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     return mean, bands["run"][0], bands["run"][1]
 
 
-def _cell(value: tuple[float, float, float]) -> str:
+def _cell(value: tuple[float, float, float], decimals: int = 0) -> str:
     point, low, high = value
-    return f"{point:.0f}" if np.isnan(low) else f"{point:.0f} [{low:.0f}, {high:.0f}]"
+    return f"{point:.{decimals}f}" if np.isnan(low) else f"{point:.{decimals}f} [{low:.{decimals}f}, {high:.{decimals}f}]"
 
 
 def same_runs_elsewhere(
@@ -206,7 +244,7 @@ def report(
     :param tasks: report only these tasks.
 
     :raises ValueError: rliable (the zoo extra) is not installed, or a folder is not there."""
-    from regmpc.app.zoo import require_extra
+    from regmpc.common.extras import require_extra
     from regmpc.common.figures import new_figure, save_figure
 
     require_extra("rliable", "zoo", "regmpc bench report")
@@ -298,6 +336,7 @@ def report(
         axis.set_xlabel("training episode")
         axis.set_ylabel("return")
         axis.legend(fontsize=7)
+    lines += velocity_table(groups)
     if any_replayed:
         lines += [
             "",

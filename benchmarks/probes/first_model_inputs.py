@@ -1,7 +1,7 @@
 """The first planned episode of a bench run, on the model fitted to the random episode, with the
 threshold below which a model input counts as constant (``MIN_INPUT_STD``) as shipped or as another.
 
-    python benchmarks/first_model_inputs.py [--grid benchmarks/grids/pets_tasks.yml]
+    python benchmarks/probes/first_model_inputs.py [--grid benchmarks/grids/pets_tasks.yml]
         [--task regmpc/Pusher7DoF-v0] [--seed 1] [--agents cem cem_dae adam adam_dae]
         [--min-input-std 1e-6] [--threads 1]
 
@@ -24,8 +24,8 @@ import torch
 
 import regmpc.models.dynamics
 import regmpc.models.regularizer
-from regmpc.app.bench_grid import load_grid
-from regmpc.app.bench_run import make_agent, select_runs
+from regmpc.bench.grid import load_grid
+from regmpc.bench.run import make_agent, select_runs
 
 
 def main() -> None:

@@ -16,7 +16,7 @@ import mujoco
 import numpy as np
 import torch
 
-from regmpc.app.bench_run import write_json
+from regmpc.bench.run import write_json
 from regmpc.planning import CEMPlanner
 from regmpc.planning.objective import Objective
 

@@ -9,8 +9,8 @@ argument position), so the cause is measured rather than assumed. Since 0.4.1 th
 subnormals to zero while it fits and plans (regmpc.common.denormals); ``--no-flush`` switches that
 off to see what it prevents (with flushing on, the counts are zero by construction).
 
-    python benchmarks/ant_subnormals.py --episodes 9 [--no-flush] [--json out.json]
-    python benchmarks/ant_subnormals.py --plot out.png run.json [run.json ...]   # seconds and shares per episode
+    python benchmarks/probes/ant_subnormals.py --episodes 9 [--no-flush] [--json out.json]
+    python benchmarks/probes/ant_subnormals.py --plot out.png run.json [run.json ...]   # seconds and shares per episode
 """
 
 from __future__ import annotations
@@ -28,8 +28,8 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.monitor import Monitor
 from torch.utils._python_dispatch import TorchDispatchMode
 
-from regmpc.app.bench_grid import load_grid
-from regmpc.app.bench_run import make_agent, write_json
+from regmpc.bench.grid import load_grid
+from regmpc.bench.run import make_agent, write_json
 from regmpc.common import denormals
 
 ATEN = torch.ops.aten

@@ -29,8 +29,8 @@ from typing import Any
 
 from stable_baselines3.common.callbacks import BaseCallback
 
-from regmpc.app.bench_files import move_aside, read_progress
-from regmpc.app.bench_grid import RunSpec, changed_fields
+from regmpc.bench.files import move_aside, read_progress
+from regmpc.bench.grid import RunSpec, changed_fields
 from regmpc.common.archive import atomic_destination
 
 CHECKPOINT = "checkpoint"
@@ -121,8 +121,8 @@ def resume(out: pathlib.Path, spec: RunSpec) -> tuple[Any, dict[str, Any]] | Non
     """The agent (without an environment) and bookkeeping of the run folder's checkpoint, if it has
     one of this run's configuration that loads (its monitor.csv then cut back to the checkpoint's
     episodes); else None, and the run starts again. A checkpoint that does not load is moved aside
-    (see :func:`regmpc.app.bench_files.move_aside`), not deleted and not retried."""
-    from regmpc.app.zoo import zoo_algorithms
+    (see :func:`regmpc.bench.files.move_aside`), not deleted and not retried."""
+    from regmpc.zoo import zoo_algorithms
 
     folder = out / spec.run_id
     checkpoint = checkpoint_folder(folder)

@@ -113,7 +113,7 @@ def _positive(where: str, value: Any) -> int:
 
 
 def known_algorithms() -> tuple[str, ...]:
-    from regmpc.app.zoo import zoo_algorithms
+    from regmpc.zoo import zoo_algorithms
 
     return (*zoo_algorithms(), *SB3_ALGORITHMS)
 

@@ -6,7 +6,7 @@ thread, so the episodes replay the committed run's returns), records after every
 observation and the plan the agent acted on (``policy.last_plan_info``: its imagined trajectory,
 return and penalty), and prints the steps before and after the first ``|pitch| > pi/2``.
 
-    python benchmarks/halfcheetah_planned_flips.py --agent adam_dae_ens5_h15 --seed 0 --steps 3000
+    python benchmarks/probes/halfcheetah_planned_flips.py --agent adam_dae_ens5_h15 --seed 0 --steps 3000
 
 Its output on 2026-12-17 (MuJoCo 4.1.0): episodes -196.8, -171.5, -197.7, the committed run's; the
 first flip at step 22 of episode 3, after plans whose imagined pitch peaked at the horizon's last
@@ -26,8 +26,8 @@ import torch
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.monitor import Monitor
 
-from regmpc.app.bench_grid import load_grid
-from regmpc.app.bench_run import TimedEnv, make_agent
+from regmpc.bench.grid import load_grid
+from regmpc.bench.run import TimedEnv, make_agent
 
 PITCH, X_VELOCITY = 1, 8  # HalfCheetah-v5's observation: qpos[1:] then qvel
 

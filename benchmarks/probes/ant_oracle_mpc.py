@@ -13,7 +13,7 @@ after the first unhealthy step. Ant-v5's contact cost (5e-4 |clipped cfrc_ext|^2
 step on these runs' environments) is left out of the plan's score; the environment's return,
 which is what is printed, includes it.
 
-    python benchmarks/ant_oracle_mpc.py --steps 100 --json benchmarks/results/ant_oracle_mpc/cem_500x5_h35.json
+    python benchmarks/probes/ant_oracle_mpc.py --steps 100 --json benchmarks/results/ant_oracle_mpc/cem_500x5_h35.json
 """
 
 from __future__ import annotations
@@ -26,9 +26,9 @@ import mujoco
 import numpy as np
 import torch
 from mujoco import rollout
-from oracle_mpc import STATE_SPEC, oracle_parser, play, run_and_write
 
 import regmpc  # noqa: F401  (registers the environments)
+from regmpc.bench.oracle import STATE_SPEC, oracle_parser, play, run_and_write
 from regmpc.common.rewards import ANT_CONTROL_COST, ANT_HEALTHY_Z
 
 X, Z = 1, 3  # positions of qpos[0] and qpos[2] in that state vector (time comes first)
@@ -72,7 +72,7 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
 
     def record(planned_from: np.ndarray, obs: np.ndarray, info: dict[str, Any], plan: torch.Tensor) -> dict[str, Any]:
         row: dict[str, Any] = {"x_velocity": float(info["x_velocity"]), "torso_z": float(env.unwrapped.data.qpos[2])}  # type: ignore[attr-defined]
-        if args.record_plans:  # what benchmarks/ant_planner_probe.py --plans asks a learned model about
+        if args.record_plans:  # what benchmarks/probes/ant_planner_probe.py --plans asks a learned model about
             row |= {"obs": planned_from.tolist(), "plan": plan[0].tolist()}
         return row
 

@@ -8,7 +8,7 @@ its one-step error on held-out episodes is printed, per part of the state shared
 observations 0-12, qvel: 13-26, the root's x velocity: 13), as mean squared error over the variance
 of that observation's one-step change (1.0: no better than predicting the mean change).
 
-    python benchmarks/ant_contact_forces.py --json benchmarks/results/ant_contact_forces.json
+    python benchmarks/probes/ant_contact_forces.py --json benchmarks/results/ant_contact_forces.json
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ import numpy as np
 import torch
 
 import regmpc  # noqa: F401  (registers the environments)
-from regmpc.app.bench_run import write_json
+from regmpc.bench.run import write_json
 from regmpc.models import ProbabilisticDynamics
 
 SHARED = 27  # qpos[2:] (13) + qvel (14): the observations both variants have

@@ -12,18 +12,19 @@ contact forces: qpos[2:] and qvel, which with any x, y give MuJoCo's exact state
   so the sampled model transitions are the same at every iteration and Adam ascends one function);
 - other learning rates and iteration counts, and CEM (PETS's 500/50 x 5);
 - the zero plan (no optimisation), and Adam and CEM without the DAE's penalty;
-- with ``--plans``, from states of a walking run of benchmarks/ant_oracle_mpc.py, the plan CEM found
+- with ``--plans``, from states of a walking run of benchmarks/probes/ant_oracle_mpc.py, the plan CEM found
   there on the true simulator: what the learned model and the DAE make of a walking plan.
 
 For each: the regularised objective the plan reaches (evaluated again on 8 fixed noise seeds), its imagined
 reward over the horizon, and the reward the true simulator pays for the same actions from the same
 state over the same horizon (stopping at the first unhealthy step, as Ant-v5 does).
 
-    python benchmarks/ant_planner_probe.py CHECKPOINT --states 10 --json \
+    python benchmarks/probes/ant_planner_probe.py CHECKPOINT --states 10 --json \
         benchmarks/results/ant_planner_probe/seed1_episode3.json
-    python benchmarks/ant_planner_probe.py CHECKPOINT --states 10 --control-weight 0.05 --json \
+    python benchmarks/probes/ant_planner_probe.py CHECKPOINT --states 10 --control-weight 0.05 --json \
         benchmarks/results/ant_planner_probe/seed1_episode3_control0.05.json
-    python benchmarks/ant_planner_probe.py CHECKPOINT --plans benchmarks/results/ant_oracle_mpc/cem_500x5_h35_plans40.json \
+    python benchmarks/probes/ant_planner_probe.py CHECKPOINT \
+        --plans benchmarks/results/ant_oracle_mpc/cem_500x5_h35_plans40.json \
         --every 4 --json benchmarks/results/ant_planner_probe/seed1_episode5_walking_states.json
 
 CHECKPOINT: a run's ``checkpoint/`` folder, here seed 1 of antgear30_no_contacts.yml's
@@ -47,7 +48,7 @@ import torch
 
 import regmpc  # noqa: F401  (registers the environments)
 from regmpc import RegularizedMPC
-from regmpc.app.bench_run import write_json
+from regmpc.bench.run import write_json
 from regmpc.common.rewards import ANT_CONTROL_COST, ant_reward
 from regmpc.planning import AdamPlanner, CEMPlanner, Planner
 

@@ -14,6 +14,7 @@ import sys
 from typing import Any
 
 from regmpc.common.configs import shipped_config
+from regmpc.common.extras import require_extra
 from regmpc.common.parts import accepted_keywords
 from regmpc.models import REGULARIZERS
 from regmpc.pets import PETS
@@ -111,14 +112,6 @@ def register_with_zoo() -> None:
 
         objective_keeping_config.keeps_config = True  # type: ignore[attr-defined]
         ExperimentManager.objective = objective_keeping_config  # type: ignore[method-assign]
-
-
-def require_extra(module: str, extra: str, what: str) -> None:
-    """:raises ValueError: ``module`` is not installed, naming the extra that brings it."""
-    import importlib.util
-
-    if importlib.util.find_spec(module) is None:
-        raise ValueError(f"{what} needs {module}, which is not installed: pip install 'regmpc[{extra}]'.")
 
 
 def with_shipped_config(arguments: list[str]) -> list[str]:

@@ -31,7 +31,7 @@ import numpy as np
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
-from regmpc.app.bench_checkpoint import (
+from regmpc.bench.checkpoint import (
     EVERY_S,
     RunCheckpoint,
     is_resumable,
@@ -39,9 +39,9 @@ from regmpc.app.bench_checkpoint import (
     resume,
     resume_seed,
 )
-from regmpc.app.bench_env import EpisodeStats, TimedEnv
-from regmpc.app.bench_files import move_aside, read_result, run_lock
-from regmpc.app.bench_grid import RunSpec, changed_fields, load_grid, run_record
+from regmpc.bench.episode_env import EpisodeStats, TimedEnv
+from regmpc.bench.files import move_aside, read_result, run_lock
+from regmpc.bench.grid import RunSpec, changed_fields, load_grid, run_record
 from regmpc.common.archive import SavedFileError, atomic_destination
 from regmpc.common.configs import with_action_noise
 from regmpc.common.cpu import cpuinfo_field
@@ -113,7 +113,7 @@ def make_agent(spec: RunSpec, env: gym.Env) -> Any:
     """The run's agent: a regmpc algorithm of the zoo bridge, or SB3's SAC, TD3 or DDPG."""
     import stable_baselines3
 
-    from regmpc.app.zoo import zoo_algorithms
+    from regmpc.zoo import zoo_algorithms
 
     # SB3 writes into policy_kwargs; YAML anchors share dicts between agents
     settings = with_action_noise(copy.deepcopy(spec.settings), int(np.prod(env.action_space.shape)))  # type: ignore[arg-type]
@@ -138,7 +138,7 @@ def versions() -> dict[str, str]:
 
 def execute(spec: RunSpec, out: pathlib.Path, threads: int, checkpoint_every_s: float = EVERY_S) -> dict[str, Any]:
     """Train, evaluate and record one run into ``out / spec.run_id``; return its result. A run
-    folder left with a checkpoint of this run (see :mod:`regmpc.app.bench_checkpoint`) is resumed."""
+    folder left with a checkpoint of this run (see :mod:`regmpc.bench.checkpoint`) is resumed."""
     import torch
 
     from regmpc.common.evaluation import evaluate
@@ -228,7 +228,7 @@ def execute(spec: RunSpec, out: pathlib.Path, threads: int, checkpoint_every_s: 
 def write_episodes_csv(
     path: pathlib.Path, returns: Sequence[float], lengths: Sequence[int], stats: dict[str, list[float]]
 ) -> None:
-    """``episode,return,length`` and each of :data:`regmpc.app.bench_env.EPISODE_STATS` the run had, a row per episode."""
+    """``episode,return,length`` and each of :data:`regmpc.bench.episode_env.EPISODE_STATS` the run had, a row per episode."""
     header = ",".join(["episode", "return", "length", *stats])
     rows = [
         ",".join([str(i + 1), f"{r:.6g}", str(n), *(f"{values[i]:.6g}" for values in stats.values())])
@@ -373,7 +373,7 @@ def _run_on_ray(
     cpus_per_run: int,
     announce: Callable[[int, int, dict[str, Any]], dict[str, Any]],
 ) -> list[dict[str, Any]]:
-    from regmpc.app.zoo import require_extra
+    from regmpc.common.extras import require_extra
 
     require_extra("ray", "bench", "regmpc bench run --workers/--address")
     import ray

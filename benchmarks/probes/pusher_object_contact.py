@@ -7,7 +7,7 @@ angles, the first hit), then for each object mass (v0's, v1's and the ``--masses
 arm-object contact's ``efc_R`` and force and how far the object moves in 20 physics steps (0.2 s)
 with zero torques.
 
-    python benchmarks/pusher_object_contact.py [--masses 0.01 0.1] [--seed 1]
+    python benchmarks/probes/pusher_object_contact.py [--masses 0.01 0.1] [--seed 1]
 """
 
 from __future__ import annotations
