@@ -9,10 +9,15 @@ from regmpc.models.base import Dynamics
 from regmpc.models.dae import DenoisingAutoencoder
 from regmpc.models.dynamics import ProbabilisticDynamics
 from regmpc.models.gaussian import GaussianDensity
+from regmpc.models.gp import GaussianProcessDynamics
 from regmpc.models.recurrent import RecurrentDynamics
 from regmpc.models.regularizer import WindowRegularizer
 
-DYNAMICS: dict[str, type[Dynamics]] = {"probabilistic": ProbabilisticDynamics, "recurrent": RecurrentDynamics}
+DYNAMICS: dict[str, type[Dynamics]] = {
+    "probabilistic": ProbabilisticDynamics,
+    "recurrent": RecurrentDynamics,
+    "gp": GaussianProcessDynamics,
+}
 REGULARIZERS: dict[str, type[WindowRegularizer] | None] = {
     "dae": DenoisingAutoencoder,
     "gaussian": GaussianDensity,
@@ -30,7 +35,7 @@ def make_dynamics(
     name: str, obs_dim: int, act_dim: int, learn_reward: bool, dynamics_kwargs: dict[str, Any] | None
 ) -> Dynamics:
     """ "probabilistic": the paper's MLP of the state change (PETS's ensemble with ``ensemble_size``);
-    "recurrent": an LSTM over the history (the reactor's model)."""
+    "recurrent": an LSTM over the history (the reactor's model); "gp": Gaussian processes (PETS's GP-E)."""
     cls = _named(DYNAMICS, "dynamics", name)
     fixed = dict(obs_dim=obs_dim, act_dim=act_dim, learn_reward=learn_reward)
     return build_part(cls, f"dynamics_kwargs for dynamics={name!r}", dynamics_kwargs, **fixed)
