@@ -25,3 +25,7 @@ agents:
   # overrates most (imagined 43-58, real -2 to 5); half the spread keeps it nearer the data, as
   # Adam's small steps from the warm start do.
   cem_dae_std0.25: {algo: regmpc, settings: {planner_kwargs: {population_size: 500, n_elites: 50, iterations: 5, initial_std: 0.25}}}
+  # How CEM turns its scores into a plan (issue 47 item 3): the mean of the final elites is a plan
+  # nobody scored, which on a multi-modal objective can fall between two gaits; the best sampled
+  # candidate is one the regularised objective scored highest.
+  cem_dae_best: {algo: regmpc, settings: {planner_kwargs: {population_size: 500, n_elites: 50, iterations: 5, execute: best}}}

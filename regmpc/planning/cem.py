@@ -29,7 +29,7 @@ class CEMPlanner(Planner):
 
     Each iteration evaluates all B x ``population_size`` candidates in one objective call. The
     sampling variance is capped so +-2 std stays inside the bounds (PETS's constrained variance);
-    the final mean is the plan.
+    the plan is the final mean (PETS) or, with ``execute="best"``, the best candidate any iteration scored.
 
     :param population_size: candidates per planning problem and iteration.
     :param n_elites: best candidates the distribution is refitted to.
@@ -38,6 +38,9 @@ class CEMPlanner(Planner):
     :param min_variance: stop early once every coordinate's variance is below this (on the CPU; on
         an accelerator every iteration runs, since the check would wait for the device each time).
     :param initial_std: initial sampling std; default a quarter of the bounds' width.
+    :param execute: "mean" (the final mean of the elites, PETS's plan) or "best" (the highest-scoring
+        candidate sampled: a plan the objective scored, where the mean of several elites may fall
+        between modes of the objective).
     """
 
     def __init__(
@@ -48,6 +51,7 @@ class CEMPlanner(Planner):
         momentum: float = 0.1,
         min_variance: float = 1e-3,
         initial_std: float | None = None,
+        execute: str = "mean",
     ) -> None:
         if population_size < 2 or not 1 <= n_elites < population_size:
             raise ValueError(
@@ -58,6 +62,9 @@ class CEMPlanner(Planner):
             raise ValueError(f"CEM needs at least one iteration, got iterations={iterations}.")
         if not 0.0 <= momentum < 1.0:
             raise ValueError(f"CEM momentum must be in [0, 1), got {momentum}.")
+        if execute not in ("mean", "best"):
+            raise ValueError(f'CEM executes "mean" or "best", got execute={execute!r}.')
+        self.execute = execute
         self.population_size = population_size
         self.n_elites = n_elites
         self.iterations = iterations
@@ -81,6 +88,8 @@ class CEMPlanner(Planner):
         noise = torch.empty((n_problems, self.population_size, *mean.shape[1:]), dtype=mean.dtype, device=mean.device)
         ever_succeeded = torch.zeros(n_problems, dtype=torch.bool, device=mean.device)
         iteration_best = []
+        best_return = torch.full((n_problems,), -torch.inf, dtype=mean.dtype, device=mean.device)
+        best = mean.clone()
         stop_early = mean.device.type == "cpu"
         for _ in range(self.iterations):
             if stop_early and float(var.max()) < self.min_variance:
@@ -92,6 +101,10 @@ class CEMPlanner(Planner):
             elite_returns, elite_index = finite_or_minus_inf(returns).topk(self.n_elites, dim=1)
             elites = torch.gather(candidates, 1, elite_index[:, :, None, None].expand(-1, -1, *mean.shape[1:]))
             iteration_best.append(elite_returns[:, 0])
+            if self.execute == "best":
+                better = elite_returns[:, 0] > best_return
+                best = torch.where(better[:, None, None], elites[:, 0], best)
+                best_return = torch.where(better, elite_returns[:, 0], best_return)
             weights = torch.isfinite(elite_returns).to(mean.dtype)[:, :, None, None]
             counts = weights.sum(1)
             succeeded = counts[:, 0, 0] > 0
@@ -102,5 +115,5 @@ class CEMPlanner(Planner):
             var = keep * var + (1 - keep) * elite_var
             ever_succeeded |= succeeded
         failed = ~ever_succeeded
-        plan, failed = fall_back_where_failed(mean, initial_plan, failed)
+        plan, failed = fall_back_where_failed(best if self.execute == "best" else mean, initial_plan, failed)
         return plan, {"failed": failed, "iteration_best": stack_or_empty(iteration_best, n_problems, mean)}

@@ -223,3 +223,14 @@ def test_cems_iterations_never_read_a_value_back_from_the_device(monkeypatch):
 def test_elites_as_many_as_the_population_are_refused(planner):
     with pytest.raises(ValueError, match=r"1 <= n_elites < population_size \(elites as many as the population would select"):
         make_planner(planner, dict(population_size=10, n_elites=10))
+
+
+def test_cem_executing_its_best_sample_plans_a_candidate_it_scored_and_no_worse_than_any_iteration():
+    objective = TrajectoryObjective(torch.zeros(3, 1), integrator, reach_two)
+    generator = torch.Generator().manual_seed(0)
+    planner = CEMPlanner(population_size=64, n_elites=8, iterations=3, execute="best")
+    plan, info = planner.plan(objective, torch.zeros(3, 5, 1), LOW, HIGH, generator=generator)
+    returns, _ = objective(plan.unsqueeze(1))
+    torch.testing.assert_close(returns[:, 0], info["iteration_best"].max(dim=0).values)
+    with pytest.raises(ValueError, match='executes "mean" or "best"'):
+        CEMPlanner(execute="median")
