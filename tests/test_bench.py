@@ -37,7 +37,14 @@ def test_the_smoke_grid_gives_every_agent_kind_a_complete_result_folder(campaign
     assert timing["planning_s"] > 0 and timing["model_fit_s"] > 0 and timing["env_s"] > 0
     assert abs(sum(value for key, value in timing.items() if key != "total_s") - timing["total_s"]) < 1e-6
     episodes = (folder / "episodes.csv").read_text().splitlines()
-    assert episodes[0] == "episode,return,length" and len(episodes) == 4  # 150 steps of 50-step episodes
+    assert episodes[0] == "episode,return,length,planning_s,fit_s" and len(episodes) == 4  # 150 steps of 50-step episodes
+    per_episode = [[float(value) for value in row.split(",")] for row in episodes[1:]]
+    assert per_episode[0][3:] == [0.0, 0.0] and all(
+        row[3] > 0 and row[4] > 0 for row in per_episode[1:]
+    )  # random, then planned
+    assert sum(row[3] for row in per_episode) == pytest.approx(timing["planning_s"], rel=0.01)
+    sac = (campaign / "Pendulum-v1" / "sac" / "seed0" / "episodes.csv").read_text().splitlines()
+    assert sac[0] == "episode,return,length"
     settings = json.loads((folder / "settings.json").read_text())
     assert settings["settings"]["planner"] == "cem" and "torch" in settings["versions"]
     machine = settings["machine"]  # what tells timings from two machines apart

@@ -193,7 +193,8 @@ def execute(spec: RunSpec, out: pathlib.Path, threads: int, checkpoint_every_s: 
     agent.learn(spec.timesteps - agent.num_timesteps, callback=callbacks, reset_num_timesteps=not progress["resumed"])
     final = bookkeeping()
     returns, lengths, timing = final["returns"], final["lengths"], final["timing"]
-    write_episodes_csv(folder / "episodes.csv", returns, lengths, final["stats"])
+    seconds = episode_seconds(getattr(agent, "episode_history", []), len(returns))
+    write_episodes_csv(folder / "episodes.csv", returns, lengths, {**final["stats"], **seconds})
     timing["other_s"] = timing["total_s"] - sum(value for key, value in timing.items() if key != "total_s")
     write_json(folder / "timing.json", timing)
     if hasattr(agent, "episode_history"):
@@ -236,6 +237,17 @@ def write_episodes_csv(
     ]
     with atomic_destination(path) as temporary:
         temporary.write_text("\n".join([header, *rows]) + "\n")
+
+
+def episode_seconds(history: list[dict[str, Any]], n_episodes: int) -> dict[str, list[float]]:
+    """Per episode of a RegularizedMPC-family run (its ``episode_history``): ``planning_s``, the seconds it
+    planned, and ``fit_s``, the seconds of the fit (model and regulariser) whose model planned it (0
+    before the first fit), so how an episode's cost grows with the data is visible. Empty for other runs."""
+    if len(history) != n_episodes or not all("planned_steps" in row for row in history):
+        return {}
+    planning = [row.get("plan_ms", 0.0) * row["planned_steps"] / 1000.0 for row in history]
+    fit = [row.get("last_fit_model_seconds", 0.0) + row.get("last_fit_regularizer_seconds", 0.0) for row in history]
+    return {"planning_s": planning, "fit_s": fit}
 
 
 def now() -> str:
