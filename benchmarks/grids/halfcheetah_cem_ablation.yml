@@ -29,3 +29,6 @@ agents:
   # nobody scored, which on a multi-modal objective can fall between two gaits; the best sampled
   # candidate is one the regularised objective scored highest.
   cem_dae_best: {algo: regmpc, settings: {planner_kwargs: {population_size: 500, n_elites: 50, iterations: 5, execute: best}}}
+  # The same 2500 model rollouts per step spent on more, smaller iterations: the distribution moves
+  # further from the warm start in small steps.
+  cem_dae_pop100_iter25: {algo: regmpc, settings: {planner_kwargs: {population_size: 100, n_elites: 10, iterations: 25}}}
