@@ -18,7 +18,7 @@ from regmpc.models.frozen import FLOAT32, FrozenMLP, PlanningCache, Precision
 from regmpc.models.mlp import PAPER_HIDDEN_SIZES, SWISH, BatchedMLP
 from regmpc.models.normalizer import MIN_INPUT_STD, Normalizer
 from regmpc.models.propagation import check_propagation, particle_step, soft_clamp
-from regmpc.models.training import member_indices, run_epochs, split_validation
+from regmpc.models.training import change_targets, member_indices, run_epochs, split_validation
 
 
 class ProbabilisticDynamics(Dynamics):
@@ -197,14 +197,8 @@ class ProbabilisticDynamics(Dynamics):
         :return: ``nll`` (last epoch, normalised space), ``val_mse`` (held-out, normalised space,
             NaN without validation rows), ``seconds``.
         """
-        if self.learn_reward and reward is None:
-            raise ValueError("This dynamics model learns the reward: pass `reward` to fit().")
         started = time.perf_counter()
-        targets = next_obs - obs
-        if self.learn_reward:
-            assert reward is not None
-            targets = torch.cat([targets, reward.reshape(-1, 1)], dim=-1)
-        inputs = torch.cat([obs, action], dim=-1)
+        inputs, targets = change_targets(obs, action, next_obs, reward, self.learn_reward)
         self.input_normalizer.fit(inputs)
         self.target_normalizer.fit(targets)
         normalized_targets = self.target_normalizer.normalize(targets)

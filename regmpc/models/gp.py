@@ -20,7 +20,7 @@ from regmpc.models.base import Dynamics, StatelessStep, TransitionSource
 from regmpc.models.frozen import FLOAT32, Precision
 from regmpc.models.normalizer import MIN_INPUT_STD, Normalizer
 from regmpc.models.propagation import check_propagation
-from regmpc.models.training import split_validation
+from regmpc.models.training import change_targets, split_validation
 
 MAX_GP_POINTS = 20_000  # an exact GP's fit is cubic in the points: 20 000 is about 3 GB of kernel per output
 
@@ -173,14 +173,8 @@ class GaussianProcessDynamics(Dynamics):
         require_extra("gpytorch", "gp", "dynamics='gp'")
         import gpytorch
 
-        if self.learn_reward and reward is None:
-            raise ValueError("This dynamics model learns the reward: pass `reward` to fit().")
         started = time.perf_counter()
-        targets = next_obs - obs
-        if self.learn_reward:
-            assert reward is not None
-            targets = torch.cat([targets, reward.reshape(-1, 1)], dim=-1)
-        inputs = torch.cat([obs, action], dim=-1)
+        inputs, targets = change_targets(obs, action, next_obs, reward, self.learn_reward)
         self.input_normalizer.fit(inputs)
         self.target_normalizer.fit(targets)
         x, y = self.input_normalizer.normalize(inputs).float(), self.target_normalizer.normalize(targets).float()

@@ -49,3 +49,19 @@ def split_validation(
     order = torch.randperm(n_samples, generator=generator)
     n_val = int(n_samples * val_fraction) if n_samples >= 10 else 0
     return order[n_val:], order[:n_val]
+
+
+def change_targets(
+    obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor, reward: torch.Tensor | None, learn_reward: bool
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """A model of the state change's (inputs, targets): (N, O + A) and (N, O [+ 1]), the reward last when learnt.
+
+    :raises ValueError: the model learns the reward and none was given.
+    """
+    if learn_reward and reward is None:
+        raise ValueError("This dynamics model learns the reward: pass `reward` to fit().")
+    targets = next_obs - obs
+    if learn_reward:
+        assert reward is not None
+        targets = torch.cat([targets, reward.reshape(-1, 1)], dim=-1)
+    return torch.cat([obs, action], dim=-1), targets
