@@ -5,7 +5,7 @@
 # since 0.4.3 15 steps ahead);
 # "without regulariser" is the same with regularizer: none. The Adam runs of the paper's single
 # network (0.4.1's config) are kept in benchmarks/results/halfcheetah_paper_adam/.
-# SAC and TD3 start learning after 1000 random steps (the zoo's 10 000 would leave them nothing to
+# SAC, TD3 and DDPG start learning after 1000 random steps (the zoo's 10 000 would leave them nothing to
 # learn from in this budget). cem_dae_float32 is one run planning in float32, for the wall-clock
 # comparison of planning_dtype (benchmarks/LOG.md). The 50 000-step model-free runs: halfcheetah_50k.yml.
 #
@@ -22,3 +22,4 @@ agents:
   cem: {algo: regmpc, settings: {regularizer: none}}
   sac: {algo: sac, settings: {learning_starts: 1000}}
   td3: {algo: td3, settings: {learning_starts: 1000}}
+  ddpg: {algo: ddpg, settings: {learning_starts: 1000}}
