@@ -21,10 +21,10 @@ CLAIMS = {
     ),
     "halfcheetah_model_free": (
         [*HALFCHEETAH, RESULTS / "halfcheetah_cem_ablation"],
-        ["adam_dae", "sac", "td3"],
+        ["adam_dae", "sac", "td3", "ddpg"],
         ["HalfCheetah-v5"],
     ),
-    "antgear30": ([RESULTS / "antgear30"], ["cem_dae", "cem", "adam_dae", "sac", "td3"], ["regmpc/AntGear30-v5"]),
+    "antgear30": ([RESULTS / "antgear30"], ["cem_dae", "cem", "adam_dae", "sac", "td3", "ddpg"], ["regmpc/AntGear30-v5"]),
     "pets_tasks": (
         [RESULTS / "pets_tasks"],
         ["cem_dae", "cem", "adam_dae", "adam"],
