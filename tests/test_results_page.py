@@ -56,8 +56,8 @@ def test_every_table_row_of_the_results_page_is_a_regenerated_report_row(regener
 @pytest.mark.parametrize(
     "task, rows",
     [
-        ("HalfCheetah-v5", {"Adam + DAE": "adam_dae", "SAC": "sac", "TD3": "td3"}),
-        ("regmpc/AntGear30-v5", {"CEM + DAE": "cem_dae", "SAC": "sac", "TD3": "td3"}),
+        ("HalfCheetah-v5", {"Adam + DAE": "adam_dae", "SAC": "sac", "TD3": "td3", "DDPG": "ddpg"}),
+        ("regmpc/AntGear30-v5", {"CEM + DAE": "cem_dae", "SAC": "sac", "TD3": "td3", "DDPG": "ddpg"}),
         ("regmpc/CartpoleSwingup-v0", {"CEM + DAE": "cem_dae"}),
         ("regmpc/Reacher7DoF-v0", {"CEM + DAE": "cem_dae"}),
         ("regmpc/Pusher7DoF-v1", {"Adam + DAE": "adam_dae"}),
@@ -73,10 +73,10 @@ def test_the_front_page_results_are_the_regenerated_episodes_8_to_10(regenerated
         "regmpc/Pusher7DoF-v1": "Pusher v1",
     }[task]
     (line,) = [row for row in readme.splitlines() if row.startswith(f"| {label}")]
-    cells = line.split("|")[2:5]
+    cells = line.split("|")[2:6]
     for name, agent in rows.items():
         late = regenerated[(task, agent)][1]
-        if name in ("SAC", "TD3"):
-            assert late in cells[1 if name == "SAC" else 2], (task, name)
+        if name in ("SAC", "TD3", "DDPG"):
+            assert late in cells[("SAC", "TD3", "DDPG").index(name) + 1], (task, name)
         else:
             assert f"{name} {late}" in cells[0], (task, name)
