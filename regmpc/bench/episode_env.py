@@ -1,13 +1,18 @@
-"""The wrappers a benchmark run puts around its environment: the seconds spent in it, and what an
-episode's return does not show (how fast the robot moved, what Ant-v5 would have paid)."""
+"""What a benchmark run records per episode beside its return: the wrappers around its environment (the
+seconds spent in it; what the return does not show, how fast the robot moved, what Ant-v5 would have
+paid), the agent's planning and fitting seconds, and ``episodes.csv``, which holds them."""
 
 from __future__ import annotations
 
+import pathlib
 import time
+from collections.abc import Sequence
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
+
+from regmpc.common.archive import atomic_destination
 
 # episodes.csv column -> (the step's info key, how an episode's steps make one number)
 EPISODE_STATS: dict[str, tuple[str, str]] = {
@@ -64,6 +69,32 @@ class EpisodeStats(gym.Wrapper):
             self._steps = {}
         return obs, reward, terminated, truncated, info
 
-    def columns(self) -> dict[str, list[float]]:
-        """``{column: one number per finished episode}``, for the columns every episode had."""
-        return {column: values for column, values in self.episodes.items() if len(values) == self.finished}
+    def columns(self, earlier: dict[str, list[float]], n_episodes: int) -> dict[str, list[float]]:
+        """``{column: one number per episode}`` for the columns all ``n_episodes`` had: ``earlier``'s (a resumed
+        run's episodes before this wrapper's) followed by this wrapper's."""
+        merged = {column: earlier.get(column, []) + self.episodes.get(column, []) for column in EPISODE_STATS}
+        return {column: values for column, values in merged.items() if len(values) == n_episodes}
+
+
+def write_episodes_csv(
+    path: pathlib.Path, returns: Sequence[float], lengths: Sequence[int], stats: dict[str, list[float]]
+) -> None:
+    """``episode,return,length`` and each of :data:`regmpc.bench.episode_env.EPISODE_STATS` the run had, a row per episode."""
+    header = ",".join(["episode", "return", "length", *stats])
+    rows = [
+        ",".join([str(i + 1), f"{r:.6g}", str(n), *(f"{values[i]:.6g}" for values in stats.values())])
+        for i, (r, n) in enumerate(zip(returns, lengths))
+    ]
+    with atomic_destination(path) as temporary:
+        temporary.write_text("\n".join([header, *rows]) + "\n")
+
+
+def episode_seconds(history: list[dict[str, Any]], n_episodes: int) -> dict[str, list[float]]:
+    """Per episode of a RegularizedMPC-family run (its ``episode_history``): ``planning_s``, the seconds it
+    planned, and ``fit_s``, the seconds of the fit (model and regulariser) whose model planned it (0
+    before the first fit), so how an episode's cost grows with the data is visible. Empty for other runs."""
+    if len(history) != n_episodes or not all("planned_steps" in row for row in history):
+        return {}
+    planning = [row.get("plan_ms", 0.0) * row["planned_steps"] / 1000.0 for row in history]
+    fit = [row.get("last_fit_model_seconds", 0.0) + row.get("last_fit_regularizer_seconds", 0.0) for row in history]
+    return {"planning_s": planning, "fit_s": fit}

@@ -2,7 +2,8 @@
 campaign resumes where it stopped; a failed run is retried once, then reported.
 
 A run's folder holds ``settings.json`` (the run, its settings, versions and machine), SB3's
-``monitor.csv`` of the training episodes, ``episodes.csv`` (return and length per training episode),
+``monitor.csv`` of the training episodes, ``episodes.csv`` (per training episode: return, length and
+what :mod:`regmpc.bench.episode_env` records beside them),
 ``evaluation.json`` (deterministic episodes of the final agent), ``timing.json`` (seconds of the
 whole run split into planning, model fitting, regulariser fitting, environment steps and the
 rest) and, written last, ``result.json``: a folder with it is complete. A RegularizedMPC-family
@@ -39,7 +40,7 @@ from regmpc.bench.checkpoint import (
     resume,
     resume_seed,
 )
-from regmpc.bench.episode_env import EpisodeStats, TimedEnv
+from regmpc.bench.episode_env import EpisodeStats, TimedEnv, episode_seconds, write_episodes_csv
 from regmpc.bench.files import move_aside, read_result, run_lock
 from regmpc.bench.grid import RunSpec, changed_fields, load_grid, run_record
 from regmpc.common.archive import SavedFileError, atomic_destination
@@ -182,9 +183,7 @@ def execute(spec: RunSpec, out: pathlib.Path, threads: int, checkpoint_every_s: 
     def bookkeeping() -> dict[str, Any]:
         returns, lengths = env.get_episode_rewards(), env.get_episode_lengths()
         episodes = {"returns": progress["returns"] + returns, "lengths": progress["lengths"] + lengths}
-        earlier_stats = progress.get("stats", {})
-        columns = {key: earlier_stats.get(key, []) + values for key, values in stats.columns().items()}
-        complete = {key: values for key, values in columns.items() if len(values) == len(episodes["returns"])}
+        complete = stats.columns(progress.get("stats", {}), len(episodes["returns"]))
         return {**progress, **episodes, "stats": complete, "timing": timing_so_far()}
 
     callbacks: list[BaseCallback] = [EpisodePrinter(spec.run_id, len(progress["returns"]))]
@@ -224,30 +223,6 @@ def execute(spec: RunSpec, out: pathlib.Path, threads: int, checkpoint_every_s: 
     write_json(folder / RESULT, result)
     remove_checkpoints(folder)
     return result
-
-
-def write_episodes_csv(
-    path: pathlib.Path, returns: Sequence[float], lengths: Sequence[int], stats: dict[str, list[float]]
-) -> None:
-    """``episode,return,length`` and each of :data:`regmpc.bench.episode_env.EPISODE_STATS` the run had, a row per episode."""
-    header = ",".join(["episode", "return", "length", *stats])
-    rows = [
-        ",".join([str(i + 1), f"{r:.6g}", str(n), *(f"{values[i]:.6g}" for values in stats.values())])
-        for i, (r, n) in enumerate(zip(returns, lengths))
-    ]
-    with atomic_destination(path) as temporary:
-        temporary.write_text("\n".join([header, *rows]) + "\n")
-
-
-def episode_seconds(history: list[dict[str, Any]], n_episodes: int) -> dict[str, list[float]]:
-    """Per episode of a RegularizedMPC-family run (its ``episode_history``): ``planning_s``, the seconds it
-    planned, and ``fit_s``, the seconds of the fit (model and regulariser) whose model planned it (0
-    before the first fit), so how an episode's cost grows with the data is visible. Empty for other runs."""
-    if len(history) != n_episodes or not all("planned_steps" in row for row in history):
-        return {}
-    planning = [row.get("plan_ms", 0.0) * row["planned_steps"] / 1000.0 for row in history]
-    fit = [row.get("last_fit_model_seconds", 0.0) + row.get("last_fit_regularizer_seconds", 0.0) for row in history]
-    return {"planning_s": planning, "fit_s": fit}
 
 
 def now() -> str:

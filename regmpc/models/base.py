@@ -20,6 +20,11 @@ class TransitionSource(Protocol):
     def transition_windows(self, window: int) -> dict[str, torch.Tensor]: ...
 
 
+def transitions_on(buffer: TransitionSource, device: torch.device) -> dict[str, torch.Tensor]:
+    """Every transition in ``buffer`` (observations, actions, next_observations, rewards), on ``device``."""
+    return {key: value.to(device) for key, value in buffer.transitions().items()}
+
+
 class StatelessStep:
     """A planning step whose every rollout uses the same memoryless step function."""
 

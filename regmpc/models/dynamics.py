@@ -13,7 +13,7 @@ from typing import Any
 import torch
 from torch import nn
 
-from regmpc.models.base import Dynamics, History, StatelessStep, StepFn, TransitionSource
+from regmpc.models.base import Dynamics, History, StatelessStep, StepFn, TransitionSource, transitions_on
 from regmpc.models.frozen import FLOAT32, FrozenMLP, PlanningCache, Precision
 from regmpc.models.mlp import PAPER_HIDDEN_SIZES, SWISH, BatchedMLP
 from regmpc.models.normalizer import MIN_INPUT_STD, Normalizer
@@ -92,7 +92,7 @@ class ProbabilisticDynamics(Dynamics):
     ) -> dict[str, float]:
         """:meth:`fit` on every transition in ``buffer``."""
         device = self.min_logvar.device
-        data = {key: value.to(device) for key, value in buffer.transitions().items()}
+        data = transitions_on(buffer, device)
         return self.fit(
             data["observations"],
             data["actions"],

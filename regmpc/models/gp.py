@@ -16,7 +16,7 @@ import torch
 
 from regmpc.common.checks import check_integer
 from regmpc.common.types import History, StepFn
-from regmpc.models.base import Dynamics, StatelessStep, TransitionSource
+from regmpc.models.base import Dynamics, StatelessStep, TransitionSource, transitions_on
 from regmpc.models.frozen import FLOAT32, Precision
 from regmpc.models.normalizer import MIN_INPUT_STD, Normalizer
 from regmpc.models.propagation import check_propagation
@@ -140,7 +140,7 @@ class GaussianProcessDynamics(Dynamics):
     ) -> dict[str, float]:
         """:meth:`fit` on the transitions in ``buffer`` (``epochs`` Adam steps on the marginal likelihood;
         ``batch_size`` is unused: an exact GP's likelihood takes all kept points at once)."""
-        data = {key: value.to(self.inputs.device) for key, value in buffer.transitions().items()}
+        data = transitions_on(buffer, self.inputs.device)
         return self.fit(
             data["observations"],
             data["actions"],

@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 
 import regmpc  # noqa: F401  (registers the project's environments)
-from regmpc.bench.episode_env import EpisodeStats
-from regmpc.bench.run import write_episodes_csv
+from regmpc.bench.episode_env import EpisodeStats, write_episodes_csv
 
 
 def test_the_forward_ant_pays_velocity_less_control_and_keeps_ant_v5s_reward_and_ending():
@@ -38,8 +37,11 @@ def test_episode_stats_give_one_number_per_episode_and_reach_episodes_csv(tmp_pa
                 break
         velocities.append(np.mean([info["x_velocity"] for info in steps]))
         paid.append(np.sum([info["ant_v5_reward"] for info in steps]))
-    columns = env.columns()
+    columns = env.columns({}, 2)
     assert columns["forward_velocity"] == pytest.approx(velocities) and columns["ant_v5_return"] == pytest.approx(paid)
+    resumed = env.columns({"forward_velocity": [0.5], "ant_v5_return": [3.0]}, 3)  # after a checkpoint's episode
+    assert resumed["forward_velocity"] == pytest.approx([0.5, *velocities]) and len(resumed["ant_v5_return"]) == 3
+    assert env.columns({}, 3) == {}  # a column a resumed run's earlier episodes lack is dropped, not misaligned
     write_episodes_csv(tmp_path / "episodes.csv", [1.0, 2.0], [20, 20], columns)
     lines = (tmp_path / "episodes.csv").read_text().splitlines()
     assert lines[0] == "episode,return,length,forward_velocity,ant_v5_return" and len(lines) == 3
@@ -51,7 +53,7 @@ def test_an_env_without_those_infos_has_no_extra_columns():
     env.reset(seed=0)
     for _ in range(5):
         env.step(env.action_space.sample())
-    assert env.finished == 1 and env.columns() == {}
+    assert env.finished == 1 and env.columns({}, 1) == {}
 
 
 def test_the_report_tabulates_the_forward_velocity_of_runs_that_recorded_it(tmp_path):
