@@ -50,6 +50,7 @@ def test_the_smoke_grid_gives_every_agent_kind_a_complete_result_folder(campaign
     machine = settings["machine"]  # what tells timings from two machines apart
     assert machine["cpu_capability"] == torch.backends.cpu.get_cpu_capability() and machine["cpu_model"]
     assert machine["auto_planning_dtype"] in ("float32", "bfloat16") and machine["threads"] >= 1
+    assert machine["auto_fit_dtype"] in ("float32", "bfloat16")
     evaluation = json.loads((folder / "evaluation.json").read_text())
     assert len(evaluation["returns"]) == 1
     kept = RegularizedMPC.load(folder / "agent.zip")  # the final agent, evaluated again to the same return

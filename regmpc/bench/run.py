@@ -48,6 +48,7 @@ from regmpc.common.configs import with_action_noise
 from regmpc.common.cpu import cpuinfo_field
 from regmpc.common.mujoco_log import route_mujoco_warnings
 from regmpc.models.frozen import resolve_planning_dtype
+from regmpc.models.training import resolve_fit_dtype
 
 RESULT = "result.json"
 AGENT = "agent.zip"  # the final agent of a RegularizedMPC-family run
@@ -236,13 +237,14 @@ def cpu_model() -> str:
 
 def machine(threads: int) -> dict[str, Any]:
     """What a run's minutes depend on besides its settings: the CPU (its model, the vector
-    instructions torch uses on it) and the precision ``planning_dtype="auto"`` resolves to there
-    (bfloat16 only with AMX or AVX512-BF16), so timings from two machines are told apart."""
+    instructions torch uses on it) and the precisions ``planning_dtype="auto"`` and ``fit_dtype="auto"``
+    resolve to there (bfloat16 only with AMX or AVX512-BF16), so timings from two machines are told apart."""
     return {
         "processor": platform.processor() or platform.machine(),
         "cpu_model": cpu_model(),
         "cpu_capability": torch.backends.cpu.get_cpu_capability(),
         "auto_planning_dtype": str(resolve_planning_dtype("auto", "cpu").dtype).removeprefix("torch."),
+        "auto_fit_dtype": str(resolve_fit_dtype("auto", "cpu")).removeprefix("torch."),
         "cpus": os.cpu_count(),
         "threads": threads,
     }

@@ -52,8 +52,13 @@ class Dynamics(nn.Module):
         learning_rate: float,
         val_fraction: float,
         progress: bool = False,
+        matmul_dtype: torch.dtype = torch.float32,
     ) -> dict[str, float]:
-        """Fit on everything in ``buffer``; return metrics including ``val_mse`` and ``seconds``."""
+        """Fit on everything in ``buffer``; return metrics including ``val_mse`` and ``seconds``.
+
+        ``matmul_dtype``: what the training's matrix products compute in (bfloat16: autocast, the weights,
+        optimiser state and loss stay float32; see :func:`~regmpc.models.training.fit_precision`). A model
+        that cannot use it fits in float32."""
         raise NotImplementedError
 
     def history_length(self, horizon: int) -> int:

@@ -12,7 +12,7 @@ from torch import nn
 from regmpc.models.frozen import FLOAT32, FrozenMLP, PlanningCache, Precision
 from regmpc.models.mlp import PAPER_HIDDEN_SIZES, SWISH, BatchedMLP
 from regmpc.models.regularizer import PlanningPenalty, WindowRegularizer
-from regmpc.models.training import member_indices, run_epochs
+from regmpc.models.training import fit_precision, member_indices, run_epochs
 
 Denoiser = Callable[[torch.Tensor], torch.Tensor]
 
@@ -76,7 +76,13 @@ class DenoisingAutoencoder(WindowRegularizer):
         return FrozenMLP(list(self.net.weights), list(self.net.biases), self.net.activation, (self.window_dim,), precision)
 
     def _fit_normalized(
-        self, windows: torch.Tensor, epochs: int, batch_size: int, learning_rate: float, progress: bool
+        self,
+        windows: torch.Tensor,
+        epochs: int,
+        batch_size: int,
+        learning_rate: float,
+        progress: bool,
+        matmul_dtype: torch.dtype = torch.float32,
     ) -> dict[str, float]:
         started = time.perf_counter()
         optimizer = torch.optim.Adam(self.net.parameters(), lr=learning_rate)
@@ -84,7 +90,9 @@ class DenoisingAutoencoder(WindowRegularizer):
         def step(batch: torch.Tensor) -> float:
             clean = windows[batch[0]]
             noisy = clean + self.noise_std * torch.randn_like(clean)
-            loss = ((self.denoise(noisy) - clean) ** 2).sum(-1).mean()
+            with fit_precision(matmul_dtype, windows.device):
+                denoised = self.denoise(noisy)
+            loss = ((denoised - clean) ** 2).sum(-1).mean()
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             optimizer.step()

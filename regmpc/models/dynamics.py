@@ -18,7 +18,7 @@ from regmpc.models.frozen import FLOAT32, FrozenMLP, PlanningCache, Precision
 from regmpc.models.mlp import PAPER_HIDDEN_SIZES, SWISH, BatchedMLP
 from regmpc.models.normalizer import MIN_INPUT_STD, Normalizer
 from regmpc.models.propagation import check_propagation, particle_step, soft_clamp
-from regmpc.models.training import change_targets, member_indices, run_epochs, split_validation
+from regmpc.models.training import change_targets, fit_precision, member_indices, run_epochs, split_validation
 
 
 class ProbabilisticDynamics(Dynamics):
@@ -89,6 +89,7 @@ class ProbabilisticDynamics(Dynamics):
         learning_rate: float,
         val_fraction: float,
         progress: bool = False,
+        matmul_dtype: torch.dtype = torch.float32,
     ) -> dict[str, float]:
         """:meth:`fit` on every transition in ``buffer``."""
         device = self.min_logvar.device
@@ -103,6 +104,7 @@ class ProbabilisticDynamics(Dynamics):
             learning_rate=learning_rate,
             val_fraction=val_fraction,
             progress=progress,
+            matmul_dtype=matmul_dtype,
         )
 
     def normalized_outputs(self, inputs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -188,12 +190,15 @@ class ProbabilisticDynamics(Dynamics):
         bootstrap: bool | None = None,
         progress: bool = False,
         generator: torch.Generator | None = None,
+        matmul_dtype: torch.dtype = torch.float32,
     ) -> dict[str, float]:
         """Gaussian negative log-likelihood training on all transitions, ``epochs`` passes.
 
         :param obs, action, next_obs: (N, O), (N, A), (N, O) in environment units (actions scaled).
         :param reward: (N,) rewards, required when the model learns the reward.
         :param bootstrap: resample the training rows per member (default: when E > 1).
+        :param matmul_dtype: what the minibatches' matrix products compute in (see :func:`fit_precision`);
+            the validation error is computed in float32 either way.
         :return: ``nll`` (last epoch, normalised space), ``val_mse`` (held-out, normalised space,
             NaN without validation rows), ``seconds``.
         """
@@ -213,7 +218,8 @@ class ProbabilisticDynamics(Dynamics):
         optimizer = torch.optim.Adam(groups, lr=learning_rate)
 
         def step(batch: torch.Tensor) -> float:
-            mean, logvar = self.normalized_outputs(inputs[batch])
+            with fit_precision(matmul_dtype, inputs.device):
+                mean, logvar = self.normalized_outputs(inputs[batch])
             nll = ((mean - normalized_targets[batch]) ** 2 * torch.exp(-logvar) + logvar).mean(dim=(1, 2)).sum()
             loss = nll + 0.01 * (self.max_logvar.sum() - self.min_logvar.sum())
             optimizer.zero_grad(set_to_none=True)

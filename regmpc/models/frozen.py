@@ -83,10 +83,18 @@ def resolve_planning_dtype(name: str, device: torch.device | str) -> Precision:
         )
     if name != "auto":
         return Precision(getattr(torch, name))
+    if not bfloat16_is_fast(device):
+        return FLOAT32
+    return CPU_AUTO if device.type == "cpu" else Precision(torch.bfloat16)
+
+
+def bfloat16_is_fast(device: torch.device | str) -> bool:
+    """Whether ``device`` multiplies bfloat16 matrices in hardware: a CPU with AMX or AVX512-BF16, a
+    CUDA device that supports bfloat16 (what ``"auto"`` dtypes choose bfloat16 on)."""
+    device = torch.device(device)
     if device.type == "cuda":
-        fast = torch.cuda.is_available() and torch.cuda.is_bf16_supported()
-        return Precision(torch.bfloat16) if fast else FLOAT32
-    return CPU_AUTO if device.type == "cpu" and _cpu_has_fast_bfloat16() else FLOAT32
+        return torch.cuda.is_available() and torch.cuda.is_bf16_supported()
+    return device.type == "cpu" and _cpu_has_fast_bfloat16()
 
 
 def weights_version(module: nn.Module) -> tuple[tuple[int, int], ...]:

@@ -27,7 +27,13 @@ class GaussianDensity(WindowRegularizer):
 
     @torch.no_grad()
     def _fit_normalized(
-        self, windows: torch.Tensor, epochs: int, batch_size: int, learning_rate: float, progress: bool
+        self,
+        windows: torch.Tensor,
+        epochs: int,
+        batch_size: int,
+        learning_rate: float,
+        progress: bool,
+        matmul_dtype: torch.dtype = torch.float32,
     ) -> dict[str, float]:
         self.window_mean.copy_(windows.mean(0))
         self.log_var.copy_(torch.log(windows.var(0, unbiased=False).clamp_min(self.min_var)))

@@ -137,9 +137,11 @@ class GaussianProcessDynamics(Dynamics):
         learning_rate: float,
         val_fraction: float,
         progress: bool = False,
+        matmul_dtype: torch.dtype = torch.float32,
     ) -> dict[str, float]:
         """:meth:`fit` on the transitions in ``buffer`` (``epochs`` Adam steps on the marginal likelihood;
-        ``batch_size`` is unused: an exact GP's likelihood takes all kept points at once)."""
+        ``batch_size`` is unused: an exact GP's likelihood takes all kept points at once; ``matmul_dtype`` too:
+        its Cholesky factors need float32)."""
         data = transitions_on(buffer, self.inputs.device)
         return self.fit(
             data["observations"],

@@ -133,8 +133,10 @@ class RecurrentDynamics(Dynamics):
         learning_rate: float,
         val_fraction: float,
         progress: bool = False,
+        matmul_dtype: torch.dtype = torch.float32,
     ) -> dict[str, float]:
-        """:meth:`fit_windows` on the buffer's windows of ``window`` steps (shorter while no episode is that long)."""
+        """:meth:`fit_windows` on the buffer's windows of ``window`` steps (shorter while no episode is that long);
+        always in float32 (``matmul_dtype`` is unused: the LSTM's recurrence is not autocast)."""
         window = self.window
         windows = buffer.transition_windows(window)
         while len(windows["observations"]) == 0 and window > 1:

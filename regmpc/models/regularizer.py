@@ -44,12 +44,14 @@ class WindowRegularizer(nn.Module):
         learning_rate: float = 1e-3,
         progress: bool = False,
         fit_normalizer: bool = True,
+        matmul_dtype: torch.dtype = torch.float32,
     ) -> dict[str, float]:
         """Fit on replay windows (N, w, O + A) in environment units (actions scaled).
 
         The training settings apply to learned regularisers (the DAE); closed-form ones ignore them.
         ``fit_normalizer=False`` keeps the current standardisation (identity unless set), for data
-        already in a model's scaled units.
+        already in a model's scaled units. ``matmul_dtype``: what a learned regulariser's minibatch products
+        compute in (see :func:`~regmpc.models.training.fit_precision`).
 
         :return: training metrics, at least ``loss``.
         """
@@ -58,7 +60,7 @@ class WindowRegularizer(nn.Module):
         if fit_normalizer:
             self.normalizer.fit(windows.reshape(-1, self.pair_dim))
         normalized = self.normalizer.normalize(windows).reshape(len(windows), self.window_dim)
-        return self._fit_normalized(normalized, epochs, batch_size, learning_rate, progress)
+        return self._fit_normalized(normalized, epochs, batch_size, learning_rate, progress, matmul_dtype)
 
     def penalty(self, obs_seq: torch.Tensor, act_seq: torch.Tensor, mask: torch.Tensor | None = None) -> torch.Tensor:
         """Summed penalty over every window of a trajectory.
@@ -96,7 +98,13 @@ class WindowRegularizer(nn.Module):
         return per_window.sum(-1)
 
     def _fit_normalized(
-        self, windows: torch.Tensor, epochs: int, batch_size: int, learning_rate: float, progress: bool
+        self,
+        windows: torch.Tensor,
+        epochs: int,
+        batch_size: int,
+        learning_rate: float,
+        progress: bool,
+        matmul_dtype: torch.dtype = torch.float32,
     ) -> dict[str, float]:
         raise NotImplementedError
 

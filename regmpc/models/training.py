@@ -3,11 +3,46 @@ one independent shuffle (or bootstrap resample) per ensemble member."""
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable
 
 import torch
 
 from regmpc.common.progress import progress_bar
+from regmpc.models.frozen import PLANNING_DTYPES, bfloat16_is_fast
+
+FIT_DTYPES = PLANNING_DTYPES  # the same three names: "auto", "float32", "bfloat16"
+
+
+def check_fit_dtype(name: str) -> None:
+    """:raises ValueError: ``name`` is not one of :data:`FIT_DTYPES`."""
+    if name not in FIT_DTYPES:
+        raise ValueError(f"fit_dtype must be one of {', '.join(map(repr, FIT_DTYPES))}, got {name!r}.")
+
+
+def resolve_fit_dtype(name: str, device: torch.device | str) -> torch.dtype:
+    """What a fit's matrix products compute in: ``"auto"`` is bfloat16 where the device multiplies it in
+    hardware (:func:`~regmpc.models.frozen.bfloat16_is_fast`), float32 elsewhere.
+
+    :raises ValueError: ``name`` is not one of :data:`FIT_DTYPES`.
+    """
+    check_fit_dtype(name)
+    if name == "auto":
+        return torch.bfloat16 if bfloat16_is_fast(device) else torch.float32
+    return getattr(torch, name)
+
+
+def fit_precision(matmul_dtype: torch.dtype, device: torch.device | str) -> contextlib.AbstractContextManager:
+    """The region a fit's forward pass on one minibatch runs in: autocast to ``matmul_dtype`` (bfloat16: the
+    matrix products and what follows them inside a network; the weights, Adam's state and the loss, which
+    mixes the network's output with float32 targets, stay float32), nothing for float32. One region per
+    minibatch: autocast keeps its bfloat16 copies of the weights until the region ends, and the optimiser
+    changes the weights between minibatches."""
+    if matmul_dtype == torch.float32:
+        return contextlib.nullcontext()
+    if matmul_dtype != torch.bfloat16:
+        raise ValueError(f"A fit computes in float32 or bfloat16, got {matmul_dtype}.")
+    return torch.autocast(torch.device(device).type, dtype=torch.bfloat16)
 
 
 def member_indices(n_samples: int, n_members: int, bootstrap: bool, generator: torch.Generator | None) -> torch.Tensor:

@@ -58,8 +58,8 @@ PROGRESS = (
     "last_fit_metrics",
     "learning_starts",
 )
-# An agent saved before a setting existed keeps planning as it did when it was saved.
-BEFORE_0_3 = {"planning_dtype": "float32"}
+# An agent saved before a setting existed keeps planning and fitting as it did when it was saved.
+OLD_FILE_DEFAULTS = {"planning_dtype": "float32", "fit_dtype": "float32"}
 
 
 def noise_to_json(noise: ActionNoise | None) -> Any:

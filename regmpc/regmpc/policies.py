@@ -26,6 +26,7 @@ from regmpc.common.denormals import flush_denormals
 from regmpc.common.types import History, RewardFn, TerminationFn
 from regmpc.models import Dynamics, WindowRegularizer, make_dynamics, make_regularizer
 from regmpc.models.frozen import check_planning_dtype, resolve_planning_dtype
+from regmpc.models.training import check_fit_dtype, resolve_fit_dtype
 from regmpc.planning import Objective, Planner, TrajectoryObjective, make_planner
 from regmpc.planning.objective import ParticleObjective
 from regmpc.regmpc.plan_state import PlanState, PlanStateLayout
@@ -58,6 +59,7 @@ class MPCSettings:
     n_particles: int
     propagation: str
     planning_dtype: str = "auto"
+    fit_dtype: str = "auto"
     reward_fn: RewardFn | None = field(default=None, compare=False)
     termination_fn: TerminationFn | None = field(default=None, compare=False)
 
@@ -72,6 +74,7 @@ class MPCSettings:
             if getattr(self, name) is not None and not isinstance(getattr(self, name), dict):
                 raise ValueError(f"{name} must be a dict of keywords or None, got {getattr(self, name)!r:.100}.")
         check_planning_dtype(self.planning_dtype)
+        check_fit_dtype(self.fit_dtype)
 
     @classmethod
     def names(cls) -> tuple[str, ...]:
@@ -139,6 +142,7 @@ class MPCPolicy(BasePolicy):
             settings.horizon, self.obs_dim, self.act_dim, self.planner.n_kept, self.dynamics.history_length(settings.horizon)
         )
         self.planning_dtype = resolve_planning_dtype(settings.planning_dtype, self.action_low.device)
+        self.fit_dtype = resolve_fit_dtype(settings.fit_dtype, self.action_low.device)
         self.last_plan_info: dict[str, Any] = {}
         self.planning_seed: int | None = None
         self.generator: torch.Generator | None = None
@@ -330,7 +334,9 @@ class MPCPolicy(BasePolicy):
         :return: ``model_nll`` (a recurrent model: ``model_train_mse``), ``model_val_mse``,
             ``model_seconds`` and, with a regulariser, ``regularizer_loss`` and ``regularizer_seconds``.
         """
-        model_metrics = self.dynamics.fit_buffer(replay_buffer, epochs, batch_size, learning_rate, val_fraction, progress)
+        model_metrics = self.dynamics.fit_buffer(
+            replay_buffer, epochs, batch_size, learning_rate, val_fraction, progress, self.fit_dtype
+        )
         metrics = {f"model_{key}": value for key, value in model_metrics.items()}
         if self.regularizer is not None:
             pair_windows = replay_buffer.windows(self.regularizer.window)
@@ -341,6 +347,7 @@ class MPCPolicy(BasePolicy):
                     batch_size=batch_size,
                     learning_rate=learning_rate,
                     progress=progress,
+                    matmul_dtype=self.fit_dtype,
                 )
                 metrics.update({f"regularizer_{key}": value for key, value in reg_metrics.items()})
         return metrics

@@ -72,7 +72,10 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
     :param planning_dtype: what the planning rollouts' networks compute in: "auto" (bfloat16 on a CPU
         with AMX or AVX512-BF16 and on a CUDA device with bfloat16, else float32), "float32" or
         "bfloat16". Only the hidden layers change: states, rewards, penalties and the planner's
-        statistics stay float32, and training is always float32. The recurrent model plans in float32.
+        statistics stay float32. The recurrent model plans in float32.
+    :param fit_dtype: what the fits' matrix products compute in: "auto" (bfloat16 where ``planning_dtype="auto"``
+        would choose it, else float32), "float32" or "bfloat16". The networks' weights, Adam's state, the losses and the
+        reported validation error stay float32. The recurrent and GP models always fit in float32.
     :param model_epochs: passes over all data after every episode ("Epochs": 100-1000 in the paper).
     :param fit_samples: a bound on each fit's work, in samples (transitions x passes), for the model and the
         regulariser alike: a fit over N transitions makes ``min(model_epochs, max(1, fit_samples // N))`` passes
@@ -121,6 +124,7 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
         n_particles: int = 1,
         propagation: str = "expectation",
         planning_dtype: str = "auto",
+        fit_dtype: str = "auto",
         model_epochs: int = 100,
         fit_samples: int | None = None,
         learning_rate: float | Schedule = 1e-3,
@@ -162,6 +166,7 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
             n_particles,
             propagation,
             planning_dtype,
+            fit_dtype,
         )
         check_training_settings(
             learning_rate,
@@ -213,6 +218,7 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
         self.regularizer, self.reg_weight, self.regularizer_kwargs = regularizer, reg_weight, regularizer_kwargs
         self.dynamics, self.dynamics_kwargs = dynamics, dynamics_kwargs
         self.n_particles, self.propagation, self.planning_dtype = n_particles, propagation, planning_dtype
+        self.fit_dtype = fit_dtype
         self.model_epochs, self.regularizer_epochs, self.model_val_fraction = (
             model_epochs,
             regularizer_epochs,

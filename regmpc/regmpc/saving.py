@@ -30,8 +30,8 @@ from regmpc.common.rewards import find_registered
 from regmpc.regmpc.archive_format import (
     AGENT_FORMAT,
     ATTRIBUTE,
-    BEFORE_0_3,
     FUNCTIONS,
+    OLD_FILE_DEFAULTS,
     PROGRESS,
     SETTINGS,
     function_from_reference,
@@ -111,7 +111,7 @@ def read_agent(
     settings, progress = saved["settings"], saved["progress"]
     settings.update({name: objects[name] for name in SETTINGS if name in objects}, **overrides)
     settings.setdefault("learning_starts", progress.pop("learning_starts", None))
-    settings = {**BEFORE_0_3, **settings}
+    settings = {**OLD_FILE_DEFAULTS, **settings}
     observation_space, action_space = saved["spaces"]
     try:
         agent = cls(env=env, device=device, _init_setup_model=False, **settings)
@@ -270,5 +270,5 @@ class AgentArchive:
         # 0.1 referred to this policy (and to rewards) by module paths that have moved.
         custom_objects = {**moved_objects(path), "policy_class": cls.policy_aliases["MPCPolicy"], **(custom_objects or {})}
         return super().load(  # type: ignore[misc]
-            path, env, device, custom_objects, print_system_info, force_reset, _load_overrides={**BEFORE_0_3, **kwargs}
+            path, env, device, custom_objects, print_system_info, force_reset, _load_overrides={**OLD_FILE_DEFAULTS, **kwargs}
         )
