@@ -31,6 +31,13 @@ class StatelessStep:
     def __init__(self, step_fn: StepFn) -> None:
         self.step_fn = step_fn
 
+    def prepare(self, rows: int, horizon: int) -> None:
+        """Draw up front what the next rollout's steps sample, where the step function samples
+        (:class:`~regmpc.models.propagation.ParticleStep`); a deterministic one has nothing to draw."""
+        prepare = getattr(self.step_fn, "prepare", None)
+        if prepare is not None:
+            prepare(rows, horizon)
+
     def begin(self, n_candidates: int) -> StepFn:
         return self.step_fn
 

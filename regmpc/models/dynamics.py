@@ -17,7 +17,7 @@ from regmpc.models.base import Dynamics, History, StatelessStep, StepFn, Transit
 from regmpc.models.frozen import FLOAT32, FrozenMLP, PlanningCache, Precision
 from regmpc.models.mlp import PAPER_HIDDEN_SIZES, SWISH, BatchedMLP
 from regmpc.models.normalizer import MIN_INPUT_STD, Normalizer
-from regmpc.models.propagation import check_propagation, particle_step, soft_clamp
+from regmpc.models.propagation import ParticleStep, check_propagation, soft_clamp
 from regmpc.models.training import change_targets, fit_precision, member_indices, run_epochs, split_validation
 
 
@@ -75,11 +75,11 @@ class ProbabilisticDynamics(Dynamics):
         precision: Precision = FLOAT32,
     ) -> StatelessStep:
         """A single network (or the members' mean) plans on :meth:`mean_step`; an ensemble with
-        particles on :func:`~regmpc.models.propagation.particle_step`. ``history`` is unused."""
+        particles on :class:`~regmpc.models.propagation.ParticleStep`. ``history`` is unused."""
         check_propagation(propagation, n_particles, self.ensemble_size)
         if self.ensemble_size == 1 and propagation == "expectation":
             return StatelessStep(self.mean_step(precision))
-        return StatelessStep(particle_step(self, propagation, n_particles, generator, precision))
+        return StatelessStep(ParticleStep(self, propagation, n_particles, generator, precision))
 
     def fit_buffer(
         self,

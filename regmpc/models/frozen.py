@@ -26,10 +26,18 @@ _CPU_BF16_FLAGS = ("amx_bf16", "avx512_bf16")
 
 
 @functools.cache
-def _cpu_has_fast_bfloat16() -> bool:
-    """Whether this CPU multiplies bfloat16 matrices in hardware (AMX or AVX512-BF16; Linux flags)."""
+def _cpu_bfloat16_unit() -> str | None:
+    """Which of this CPU's units multiplies bfloat16 matrices ("amx_bf16" before "avx512_bf16"; Linux
+    flags), None when it has neither (or torch has no oneDNN)."""
     flags = (cpuinfo_field("flags") or "").split()
-    return any(flag in flags for flag in _CPU_BF16_FLAGS) and torch.backends.mkldnn.is_available()
+    if not torch.backends.mkldnn.is_available():
+        return None
+    return next((flag for flag in _CPU_BF16_FLAGS if flag in flags), None)
+
+
+def _cpu_has_fast_bfloat16() -> bool:
+    """Whether this CPU multiplies bfloat16 matrices in hardware (AMX or AVX512-BF16)."""
+    return _cpu_bfloat16_unit() is not None
 
 
 @dataclass(frozen=True)
@@ -55,6 +63,11 @@ FLOAT32 = Precision()
 # sizes (one SiLU network of 3 x 200, benchmarks/planning_speed.py and benchmarks/LOG.md): a CEM
 # population of 500 gains, Adam's handful of restarts would lose, so "auto" keeps them float32.
 CPU_AUTO = Precision(torch.bfloat16, min_rows=384, min_rows_autograd=1024)
+# Without AMX, AVX512-BF16's products gain from far smaller batches (an AMD EPYC, one thread: a DAE of
+# 3 x 200 takes 0.44 ms against 0.55 in float32 at 90 rows with its gradient, 0.92 against 1.84 at 375;
+# benchmarks/LOG.md, "bfloat16 below AMX's thresholds"): the DAE's windows of Adam's few restarts gain
+# too, an ensemble member's handful of rows stays float32.
+CPU_AUTO_AVX512_BF16 = Precision(torch.bfloat16, min_rows=64, min_rows_autograd=96)
 
 
 def check_planning_dtype(name: str) -> None:
@@ -65,7 +78,8 @@ def check_planning_dtype(name: str) -> None:
 
 def resolve_planning_dtype(name: str, device: torch.device | str) -> Precision:
     """The precision planning rollouts run in: ``"auto"`` is bfloat16 on a CPU with AMX or
-    AVX512-BF16 (for batches large enough to gain, :data:`CPU_AUTO`) and on a CUDA device with
+    AVX512-BF16 (for batches large enough to gain, :data:`CPU_AUTO` with AMX, :data:`CPU_AUTO_AVX512_BF16`
+    without) and on a CUDA device with
     bfloat16 support, float32 elsewhere; ``"bfloat16"`` is bfloat16 for every batch.
 
     :raises ValueError: ``name`` is not one of :data:`PLANNING_DTYPES`.
@@ -85,7 +99,9 @@ def resolve_planning_dtype(name: str, device: torch.device | str) -> Precision:
         return Precision(getattr(torch, name))
     if not bfloat16_is_fast(device):
         return FLOAT32
-    return CPU_AUTO if device.type == "cpu" else Precision(torch.bfloat16)
+    if device.type != "cpu":
+        return Precision(torch.bfloat16)
+    return CPU_AUTO_AVX512_BF16 if _cpu_bfloat16_unit() == "avx512_bf16" else CPU_AUTO
 
 
 def bfloat16_is_fast(device: torch.device | str) -> bool:

@@ -4,6 +4,7 @@ sits behind it is this module's business."""
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 from typing import Any, Protocol
 
@@ -13,8 +14,11 @@ from regmpc.common.types import RewardFn, StepFn, TerminationFn
 
 
 class PlanningStep(Protocol):
-    """A model's step for planning rollouts; ``begin(n_candidates)`` gives the step function of one
-    rollout of ``n_candidates`` sequences per start state (a recurrent model starts its state there)."""
+    """A model's step for planning rollouts; ``prepare(rows, horizon)`` draws whatever the next rollout
+    samples, ``begin(n_candidates)`` gives the step function of that rollout of ``n_candidates``
+    sequences per start state (a recurrent model starts its state there)."""
+
+    def prepare(self, rows: int, horizon: int) -> None: ...
 
     def begin(self, n_candidates: int) -> StepFn: ...
 
@@ -37,6 +41,8 @@ class TrajectoryObjective:
     :param regularizer: anything with ``penalty(obs_seq, act_seq, mask)``; None for no penalty.
     :param reg_weight: the paper's alpha.
     :param unscale_action: maps scaled actions in [-1, 1] to environment units for the reward.
+    :param compile: evaluate calls that autograd records (a gradient-based planner's iterations) with
+        the rollout compiled (:func:`compiled_rollout`); the others, and any call where compiling fails, eagerly.
     """
 
     def __init__(
@@ -48,7 +54,9 @@ class TrajectoryObjective:
         regularizer: Penalty | None = None,
         reg_weight: float = 0.0,
         unscale_action: Callable[[torch.Tensor], torch.Tensor] | None = None,
+        compile: bool = False,
     ) -> None:
+        self.compile = compile
         self.start_obs = start_obs
         self.step = step
         self.reward_fn = reward_fn
@@ -66,6 +74,14 @@ class TrajectoryObjective:
         n_problems, n_candidates, horizon, _ = actions.shape
         if n_problems != self.start_obs.shape[0]:
             raise ValueError(f"actions are for {n_problems} start states, the objective has {self.start_obs.shape[0]}.")
+        self.step.prepare(n_problems * n_candidates, horizon)
+        if self.compile and torch.is_grad_enabled():
+            return compiled_rollout(self, actions)
+        return self.rollout(actions)
+
+    def rollout(self, actions: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any]]:
+        """:meth:`__call__` once the step's random numbers are drawn: nothing here draws, so it compiles whole."""
+        n_problems, n_candidates, horizon, _ = actions.shape
         n_rows = n_problems * n_candidates
         flat_actions = actions.reshape(n_rows, horizon, -1)
         # One contiguous (M, A) slice per step, so the model's first product reads it directly.
@@ -107,6 +123,39 @@ class TrajectoryObjective:
             "penalty": None if penalty is None else penalty.reshape(n_problems, n_candidates),
         }
         return returns.reshape(n_problems, n_candidates), info
+
+
+_COMPILED: dict[str, Any] = {}  # the compiled rollout of this process, or why compiling failed
+
+
+def compiled_rollout(objective: TrajectoryObjective, actions: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any]]:
+    """``objective.rollout(actions)`` through ``torch.compile`` (the inductor backend; its backward too).
+
+    The model's weights, the start states and the drawn noise are the compiled graph's inputs, so new
+    objectives and refitted models reuse it: one compilation per process and shape of the actions (tens
+    of seconds; torch keeps compiled kernels in its on-disk cache). Where compiling fails (no C++
+    compiler, a backend error) this warns once and every later call runs eagerly.
+    """
+    if "failed" in _COMPILED:
+        return objective.rollout(actions)
+    if "rollout" not in _COMPILED:
+        _COMPILED["rollout"] = torch.compile(_rollout, dynamic=False)
+    try:
+        return _COMPILED["rollout"](objective, actions)
+    except Exception as error:  # whatever the compiler raises; the eager call below re-raises the rollout's own errors
+        _COMPILED["failed"] = f"{type(error).__name__}: {error}"
+        warnings.warn(
+            "planning_compile: compiling the planning rollout failed; planning eagerly from now on "
+            f"({_COMPILED['failed']:.300})",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+        # A failed compilation applied none of the rollout's effects: its drawn noise is still there to use.
+        return objective.rollout(actions)
+
+
+def _rollout(objective: TrajectoryObjective, actions: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any]]:
+    return objective.rollout(actions)
 
 
 class ParticleObjective:

@@ -60,6 +60,7 @@ class MPCSettings:
     propagation: str
     planning_dtype: str = "auto"
     fit_dtype: str = "auto"
+    planning_compile: bool = False
     reward_fn: RewardFn | None = field(default=None, compare=False)
     termination_fn: TerminationFn | None = field(default=None, compare=False)
 
@@ -75,6 +76,8 @@ class MPCSettings:
                 raise ValueError(f"{name} must be a dict of keywords or None, got {getattr(self, name)!r:.100}.")
         check_planning_dtype(self.planning_dtype)
         check_fit_dtype(self.fit_dtype)
+        if not isinstance(self.planning_compile, bool):
+            raise ValueError(f"planning_compile must be True or False, got {self.planning_compile!r:.100}.")
 
     @classmethod
     def names(cls) -> tuple[str, ...]:
@@ -221,6 +224,7 @@ class MPCPolicy(BasePolicy):
             None if regularizer is None else regularizer.planning_penalty(self.planning_dtype),
             settings.reg_weight if reg_weight is None else reg_weight,
             self.env_action,
+            compile=settings.planning_compile,
         )
         return ParticleObjective(objective, settings.n_particles) if settings.n_particles > 1 else objective
 

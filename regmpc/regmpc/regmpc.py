@@ -76,6 +76,10 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
     :param fit_dtype: what the fits' matrix products compute in: "auto" (bfloat16 where ``planning_dtype="auto"``
         would choose it, else float32), "float32" or "bfloat16". The networks' weights, Adam's state, the losses and the
         reported validation error stay float32. The recurrent and GP models always fit in float32.
+    :param planning_compile: compile the planning rollout with ``torch.compile`` for the iterations of a
+        gradient-based planner (Adam), the ones autograd records: one compilation per process (tens of
+        seconds; needs a C++ compiler, and plans eagerly with a warning where compiling fails), then plans equal
+        up to rounding, faster (BENCHMARKS.md, "Speed of the shipped configs"). Other planners and evaluations run eagerly.
     :param model_epochs: passes over all data after every episode ("Epochs": 100-1000 in the paper).
     :param fit_samples: a bound on each fit's work, in samples (transitions x passes), for the model and the
         regulariser alike: a fit over N transitions makes ``min(model_epochs, max(1, fit_samples // N))`` passes
@@ -125,6 +129,7 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
         propagation: str = "expectation",
         planning_dtype: str = "auto",
         fit_dtype: str = "auto",
+        planning_compile: bool = False,
         model_epochs: int = 100,
         fit_samples: int | None = None,
         learning_rate: float | Schedule = 1e-3,
@@ -167,6 +172,7 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
             propagation,
             planning_dtype,
             fit_dtype,
+            planning_compile,
         )
         check_training_settings(
             learning_rate,
@@ -218,7 +224,7 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
         self.regularizer, self.reg_weight, self.regularizer_kwargs = regularizer, reg_weight, regularizer_kwargs
         self.dynamics, self.dynamics_kwargs = dynamics, dynamics_kwargs
         self.n_particles, self.propagation, self.planning_dtype = n_particles, propagation, planning_dtype
-        self.fit_dtype = fit_dtype
+        self.fit_dtype, self.planning_compile = fit_dtype, planning_compile
         self.model_epochs, self.regularizer_epochs, self.model_val_fraction = (
             model_epochs,
             regularizer_epochs,

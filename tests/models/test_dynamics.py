@@ -1,7 +1,7 @@
 import torch
 
 from regmpc.models import ProbabilisticDynamics
-from regmpc.models.propagation import particle_step
+from regmpc.models.propagation import ParticleStep
 
 
 def _nonlinear_system(n: int) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
@@ -125,7 +125,7 @@ def test_a_feature_the_data_never_changed_stays_fixed_in_imagination():
     start = torch.tensor([[0.5, -0.5, 0.9]])  # a goal hundreds of its spreads away from the data
     with torch.no_grad():
         predicted, _ = model(start, torch.zeros(1, 1))
-        for step in (particle_step(model, "expectation", 1), particle_step(model, "ts_inf", 2)):
+        for step in (ParticleStep(model, "expectation", 1), ParticleStep(model, "ts_inf", 2)):
             state = start.expand(2, -1)
             for _ in range(25):
                 state, _ = step(state, torch.zeros(2, 1))

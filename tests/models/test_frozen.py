@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from regmpc.models import DenoisingAutoencoder, ProbabilisticDynamics, frozen
-from regmpc.models.frozen import CPU_AUTO, FLOAT32, FrozenMLP, Precision, resolve_planning_dtype
+from regmpc.models.frozen import CPU_AUTO, CPU_AUTO_AVX512_BF16, FLOAT32, FrozenMLP, Precision, resolve_planning_dtype
 
 BFLOAT16 = Precision(torch.bfloat16)
 
@@ -103,20 +103,20 @@ def test_the_planning_copy_is_kept_until_the_weights_change():
 def test_planning_dtype_names():
     assert resolve_planning_dtype("float32", "cpu") == FLOAT32
     assert resolve_planning_dtype("bfloat16", "cpu") == BFLOAT16
-    assert resolve_planning_dtype("auto", "cpu") in (FLOAT32, CPU_AUTO)
+    assert resolve_planning_dtype("auto", "cpu") in (FLOAT32, CPU_AUTO, CPU_AUTO_AVX512_BF16)
     with pytest.raises(ValueError, match="planning_dtype must be one of 'auto', 'float32', 'bfloat16', got 'float16'"):
         resolve_planning_dtype("float16", "cpu")
 
 
-@pytest.mark.parametrize("fast", [True, False])
-def test_bfloat16_on_a_cpu_that_emulates_it_is_warned_about(monkeypatch, fast):
-    monkeypatch.setattr(frozen, "_cpu_has_fast_bfloat16", lambda: fast)
+@pytest.mark.parametrize("unit, auto", [("amx_bf16", CPU_AUTO), ("avx512_bf16", CPU_AUTO_AVX512_BF16), (None, FLOAT32)])
+def test_auto_follows_the_cpus_bfloat16_unit_and_emulated_bfloat16_is_warned_about(monkeypatch, unit, auto):
+    monkeypatch.setattr(frozen, "_cpu_bfloat16_unit", lambda: unit)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         assert resolve_planning_dtype("bfloat16", "cpu") == BFLOAT16
-        assert resolve_planning_dtype("auto", "cpu") == (CPU_AUTO if fast else FLOAT32)
+        assert resolve_planning_dtype("auto", "cpu") == auto
     messages = [str(warning.message) for warning in caught]
-    assert len(messages) == (0 if fast else 1) and all("without AMX or AVX512-BF16" in m for m in messages)
+    assert len(messages) == (0 if unit else 1) and all("without AMX or AVX512-BF16" in m for m in messages)
 
 
 def test_auto_computes_small_batches_in_float32():

@@ -2,7 +2,7 @@ import pytest
 import torch
 
 from regmpc.models import ProbabilisticDynamics, StatelessStep
-from regmpc.models.propagation import check_propagation, particle_step
+from regmpc.models.propagation import ParticleStep, check_propagation
 from regmpc.planning.objective import ParticleObjective, TrajectoryObjective
 
 
@@ -29,14 +29,14 @@ def rollout(step, rows: int, steps: int) -> torch.Tensor:
 
 
 def test_ts_inf_keeps_each_particle_on_one_member():
-    final = rollout(particle_step(member_offset_ensemble(), "ts_inf", 6), rows=12, steps=5)
+    final = rollout(ParticleStep(member_offset_ensemble(), "ts_inf", 6), rows=12, steps=5)
     expected = 5.0 * (torch.arange(12) % 3)  # particle p always used member p % 3
     torch.testing.assert_close(final, expected.float(), atol=1e-4, rtol=0)
 
 
 def test_ts1_reshuffles_members_every_step():
     torch.manual_seed(0)
-    final = rollout(particle_step(member_offset_ensemble(), "ts1", 6), rows=12, steps=8)
+    final = rollout(ParticleStep(member_offset_ensemble(), "ts1", 6), rows=12, steps=8)
     fixed = 8.0 * (torch.arange(12) % 3)
     assert not torch.allclose(final, fixed.float(), atol=1e-3)
     # Each step still gives every member two of each candidate's six particles.
@@ -44,7 +44,7 @@ def test_ts1_reshuffles_members_every_step():
 
 
 def test_expectation_is_the_member_mean():
-    final = rollout(particle_step(member_offset_ensemble(), "expectation", 1), rows=4, steps=3)
+    final = rollout(ParticleStep(member_offset_ensemble(), "expectation", 1), rows=4, steps=3)
     torch.testing.assert_close(final, torch.full((4,), 3.0), atol=1e-5, rtol=0)  # mean of 0, 1, 2 per step
 
 
@@ -52,7 +52,7 @@ def test_particle_objective_averages_particles():
     def reward(obs, action, next_obs):
         return next_obs[:, 0]
 
-    inner = TrajectoryObjective(torch.zeros(2, 1), StatelessStep(particle_step(member_offset_ensemble(), "ts_inf", 3)), reward)
+    inner = TrajectoryObjective(torch.zeros(2, 1), StatelessStep(ParticleStep(member_offset_ensemble(), "ts_inf", 3)), reward)
     returns, info = ParticleObjective(inner, 3)(torch.zeros(2, 4, 2, 1))
     assert returns.shape == (2, 4) and info["rewards"].shape == (2, 4, 2)
     torch.testing.assert_close(returns, torch.full((2, 4), 3.0), atol=1e-4, rtol=0)  # (1 + 2) mean over members 0, 1, 2
