@@ -9,8 +9,10 @@ configs (``RegularizedMPC.from_config``, seed 0) it fills the replay buffer with
 (the same ones in both trees), times ``policy.fit`` for ``--epochs`` passes over them (after a one-pass warm-up fit) and then
 ``policy.plan`` from the last observation, in a fresh process per tree and round, the trees taking
 turns so both see the same machine load; the best of the rounds is reported with the new/old ratio.
-Each tree uses its own defaults (this one: ``fit_dtype="auto"``, bfloat16 fits on a CPU with AMX or
-AVX512-BF16). ``val_mse`` is the model's held-out error after the fits (normalised space, float32).
+Both trees get this tree's shipped settings, less any an older tree does not have (it then computes as
+it did before them: ``planning_compile``), and each its own defaults (this one: ``fit_dtype="auto"``,
+bfloat16 fits on a CPU with AMX or AVX512-BF16). ``val_mse`` is the model's held-out error after the
+fits (normalised space, float32).
 """
 
 from __future__ import annotations
@@ -43,6 +45,8 @@ def shipped_settings(config: str) -> dict:
 
 def measure(config: str, settings: dict, transitions: int, epochs: int, plan_steps: int) -> dict[str, float]:
     """One tree's figures for one config (runs inside the worker process of that tree)."""
+    import inspect
+
     import gymnasium as gym
     import numpy as np
     import torch
@@ -50,7 +54,11 @@ def measure(config: str, settings: dict, transitions: int, epochs: int, plan_ste
     from regmpc import RegularizedMPC
 
     env = gym.make(CONFIGS[config][0])
-    agent = RegularizedMPC(env, **settings, seed=0)
+    known = inspect.signature(RegularizedMPC.__init__).parameters
+    dropped = sorted(set(settings) - set(known))  # settings newer than this tree: it plans as it did without them
+    if dropped:
+        print(f"{config}: this tree has no {', '.join(dropped)}", file=sys.stderr)
+    agent = RegularizedMPC(env, **{key: value for key, value in settings.items() if key in known}, seed=0)
     buffer = agent._make_replay_buffer()  # what learn() makes (both trees have it)
     obs, _ = env.reset(seed=0)
     env.action_space.seed(0)

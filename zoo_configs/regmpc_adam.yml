@@ -69,6 +69,7 @@ HalfCheetah-v5:
   n_particles: 5
   propagation: ts_inf
   reward_fn: HalfCheetah-v5/upright-shaped
+  planning_compile: true  # about 1.7x faster planning steps after a compilation of tens of seconds (BENCHMARKS.md)
 
 regmpc/HalfCheetahDisplacement-v5:  # the paper's HalfCheetah settings (one network); the observation adds the step's displacement, so the reward is exact
   n_timesteps: !!float 3e5

@@ -30,10 +30,14 @@ def planner_settings(planner: str) -> dict[str, Any]:
     return {"planner": planner, "reg_weight": 1.0, **settings}
 
 
-def train_model(path: pathlib.Path, data_steps: int, epochs: int, seed: int) -> None:
-    """Random-action data, then one fit of the dynamics model and the DAE, saved to ``path``."""
+def train_model(path: pathlib.Path, data_steps: int, epochs: int, seed: int, settings: dict[str, Any] | None = None) -> None:
+    """Random-action data, then one fit of the dynamics model and the DAE, saved to ``path``.
+
+    :param settings: the agent's settings (default: one network and a DAE of noise 0.1).
+    """
     env = gym.make(ENV_ID)
-    agent = RegularizedMPC(env, regularizer="dae", regularizer_kwargs=dict(noise_std=0.1), seed=seed)
+    settings = dict(regularizer="dae", regularizer_kwargs=dict(noise_std=0.1)) if settings is None else settings
+    agent = RegularizedMPC(env, **settings, seed=seed)
     buffer = EpisodeReplayBuffer(data_steps, env.observation_space, env.action_space, device="cpu")
     obs, _ = env.reset(seed=seed)
     env.action_space.seed(seed)

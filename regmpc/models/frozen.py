@@ -9,6 +9,7 @@ out (a state change, a denoised window) is added to or compared with float32 val
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import itertools
 import warnings
@@ -76,11 +77,13 @@ def check_planning_dtype(name: str) -> None:
         raise ValueError(f"planning_dtype must be one of {', '.join(map(repr, PLANNING_DTYPES))}, got {name!r}.")
 
 
-def resolve_planning_dtype(name: str, device: torch.device | str) -> Precision:
+def resolve_planning_dtype(name: str, device: torch.device | str, compiled: bool = False) -> Precision:
     """The precision planning rollouts run in: ``"auto"`` is bfloat16 on a CPU with AMX or
     AVX512-BF16 (for batches large enough to gain, :data:`CPU_AUTO` with AMX, :data:`CPU_AUTO_AVX512_BF16`
-    without) and on a CUDA device with
-    bfloat16 support, float32 elsewhere; ``"bfloat16"`` is bfloat16 for every batch.
+    without) and on a CUDA device with bfloat16 support, float32 elsewhere; ``"bfloat16"`` is bfloat16
+    for every batch. ``compiled``: the rollouts autograd records are compiled (``planning_compile``), which
+    fuses the casts into the kernels around the products, so without AMX those go bfloat16 from any batch
+    (an ensemble member's 5 rows included: benchmarks/LOG.md, "Compiled planning").
 
     :raises ValueError: ``name`` is not one of :data:`PLANNING_DTYPES`.
     """
@@ -101,7 +104,9 @@ def resolve_planning_dtype(name: str, device: torch.device | str) -> Precision:
         return FLOAT32
     if device.type != "cpu":
         return Precision(torch.bfloat16)
-    return CPU_AUTO_AVX512_BF16 if _cpu_bfloat16_unit() == "avx512_bf16" else CPU_AUTO
+    if _cpu_bfloat16_unit() != "avx512_bf16":
+        return CPU_AUTO
+    return dataclasses.replace(CPU_AUTO_AVX512_BF16, min_rows_autograd=0) if compiled else CPU_AUTO_AVX512_BF16
 
 
 def bfloat16_is_fast(device: torch.device | str) -> bool:

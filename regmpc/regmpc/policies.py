@@ -144,7 +144,8 @@ class MPCPolicy(BasePolicy):
         self.state_layout = PlanStateLayout(
             settings.horizon, self.obs_dim, self.act_dim, self.planner.n_kept, self.dynamics.history_length(settings.horizon)
         )
-        self.planning_dtype = resolve_planning_dtype(settings.planning_dtype, self.action_low.device)
+        device = self.action_low.device
+        self.planning_dtype = resolve_planning_dtype(settings.planning_dtype, device, settings.planning_compile)
         self.fit_dtype = resolve_fit_dtype(settings.fit_dtype, self.action_low.device)
         self.last_plan_info: dict[str, Any] = {}
         self.planning_seed: int | None = None

@@ -117,6 +117,10 @@ def test_auto_follows_the_cpus_bfloat16_unit_and_emulated_bfloat16_is_warned_abo
         assert resolve_planning_dtype("auto", "cpu") == auto
     messages = [str(warning.message) for warning in caught]
     assert len(messages) == (0 if unit else 1) and all("without AMX or AVX512-BF16" in m for m in messages)
+    # A compiled rollout fuses the casts: without AMX its autograd calls go bfloat16 from any batch.
+    compiled = resolve_planning_dtype("auto", "cpu", compiled=True)
+    assert compiled.min_rows_autograd == (0 if unit == "avx512_bf16" else auto.min_rows_autograd)
+    assert (compiled.dtype, compiled.min_rows) == (auto.dtype, auto.min_rows)
 
 
 def test_auto_computes_small_batches_in_float32():
