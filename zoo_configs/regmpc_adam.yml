@@ -15,12 +15,15 @@ default:
   horizon: 15
   model_epochs: 20
 
+# Cartpole's learning rate is 0.1 where Table 3 has 0.001: Adam moves an action by about its learning rate
+# per iteration, so 10 iterations at 0.001 barely move the plan and no seed swung up in 50 episodes; at
+# 0.1 all three did (benchmarks/grids/cartpole_adam.yml, BENCHMARKS.md "The PETS tasks").
 regmpc/CartpoleSwingup-v0:
   n_timesteps: !!float 1e4
   policy: MlpPolicy
   planner: adam
   horizon: 25
-  planner_kwargs: {iterations: 10, learning_rate: 0.001}
+  planner_kwargs: {iterations: 10, learning_rate: 0.1}
   regularizer_kwargs: {noise_std: 0.2}
   model_epochs: 500
   reg_weight: 0.001

@@ -10,6 +10,8 @@
 # About 12 hours on 2 AMX cores in all, seed by seed. Pusher7DoF-v0 is PETS's XML, whose object the arm
 # cannot push on MuJoCo 3 and later (benchmarks/LOG.md, "No Pusher agent pushes the object"); its runs
 # stay for the record, and Pusher7DoF-v1 (the object Gymnasium's Pusher-v5 has) is the task to run.
+# The committed Cartpole Adam runs planned at Table 3's lr 0.001, the shipped config until 0.6.0; since then
+# it has 0.1 (its runs: cartpole_adam.yml, agent adam_dae_lr0.1), so a new run of these agents plans at 0.1.
 #
 #   regmpc bench run benchmarks/grids/pets_tasks.yml --out benchmarks/results/pets_tasks --cpus-per-run 2
 seeds: [0, 1, 2]
