@@ -28,7 +28,7 @@ import numpy as np
 import torch
 
 from regmpc import RegularizedMPC
-from regmpc.bench.plan_quality import ENV_ID, real_return, start_states, train_model
+from regmpc.bench.plan_quality import ENV_ID, mean_and_error, real_return, start_states, train_model
 from regmpc.common.configs import config_settings
 
 CACHE = pathlib.Path(__file__).resolve().parent / "cache" / "halfcheetah_shipped_adam.zip"
@@ -37,11 +37,6 @@ VARIANTS = {
     "auto": dict(planning_dtype="auto", planning_compile=False),
     "compiled": dict(planning_dtype="auto", planning_compile=True),
 }
-
-
-def mean_and_error(values: list[float]) -> str:
-    array = np.asarray(values)
-    return f"{array.mean():8.2f} ± {array.std(ddof=1) / np.sqrt(len(array)):5.2f}"
 
 
 def main() -> None:

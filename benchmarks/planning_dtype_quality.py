@@ -24,16 +24,11 @@ import numpy as np
 import torch
 
 from regmpc import RegularizedMPC
-from regmpc.bench.plan_quality import ENV_ID, planner_settings, real_return, start_states, train_model
+from regmpc.bench.plan_quality import ENV_ID, mean_and_error, planner_settings, real_return, start_states, train_model
 from regmpc.models.frozen import FLOAT32, Precision
 
 CACHE = pathlib.Path(__file__).resolve().parent / "cache" / "halfcheetah_model.zip"  # the one planners.py trains
 PRECISIONS = {"float32": FLOAT32, "bfloat16": Precision(torch.bfloat16)}
-
-
-def mean_and_error(values: list[float]) -> str:
-    array = np.asarray(values)
-    return f"{array.mean():8.2f} ± {array.std(ddof=1) / np.sqrt(len(array)):5.2f}"
 
 
 def main() -> None:

@@ -77,3 +77,9 @@ def real_return(env: gym.Env, qpos: np.ndarray, qvel: np.ndarray, actions: np.nd
         if terminated:
             break
     return total
+
+
+def mean_and_error(values: list[float]) -> str:
+    """``mean ± standard error`` of ``values``, as the plan-quality tables print it."""
+    array = np.asarray(values)
+    return f"{array.mean():8.2f} ± {array.std(ddof=1) / np.sqrt(len(array)):5.2f}"
