@@ -148,6 +148,17 @@ def test_the_report_keeps_runs_of_settings_since_changed_apart(campaign, tmp_pat
     assert "settings the grid no longer gives (3;" in table
 
 
+def test_a_speed_setting_added_since_keeps_the_runs_one_configuration(campaign, tmp_path):
+    out = tmp_path / "copy"
+    shutil.copytree(campaign, out)
+    grid = SMOKE.read_text().replace("n_restarts: 2}}", "n_restarts: 2}, planning_compile: true}")
+    assert "planning_compile" in grid
+    (out / "grid.yml").write_text(grid)
+    assert main(["bench", "report", str(out)]) == 0
+    table = (out / "report.md").read_text()
+    assert "| Pendulum-v1 | adam | 1 |" in table and "earlier settings" not in table
+
+
 def test_runs_of_two_configs_both_replaced_since_are_not_pooled(campaign, tmp_path):
     older, newer = tmp_path / "older", tmp_path / "newer"
     for folder in (older, newer):

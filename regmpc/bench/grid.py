@@ -186,13 +186,27 @@ def run_record(spec: RunSpec) -> dict[str, Any]:
     return {"agent": spec.agent, "seed": spec.seed, **{key: getattr(spec, key) for key in CONFIGURATION}}
 
 
+# Settings that change how fast a run computes, not what it is (as "auto" dtypes differ between machines):
+# runs with and without them are seeds of one configuration, and a shipped config that gains one keeps its runs.
+SPEED_SETTINGS = ("planning_compile",)
+
+
+def _comparable(record: dict[str, Any]) -> dict[str, Any]:
+    settings = record.get("settings")
+    if not isinstance(settings, dict):
+        return record
+    return {**record, "settings": {key: value for key, value in settings.items() if key not in SPEED_SETTINGS}}
+
+
 def configuration(recorded: dict[str, Any]) -> dict[str, Any]:
-    """What a run's record (its settings.json) says was run, but for the agent's name and the seed:
-    two runs of equal configurations are seeds of one experiment."""
-    return {key: recorded.get(key) for key in CONFIGURATION}
+    """What a run's record (its settings.json) says was run, but for the agent's name, the seed and the
+    :data:`SPEED_SETTINGS`: two runs of equal configurations are seeds of one experiment."""
+    return {key: _comparable(recorded).get(key) for key in CONFIGURATION}
 
 
 def changed_fields(recorded: dict[str, Any], spec: RunSpec) -> list[str]:
-    """The fields of ``run_record(spec)`` that differ from ``recorded`` (a run's settings.json)."""
-    now = json.loads(json.dumps(run_record(spec), default=float))  # as the file holds it: lists, not tuples
+    """The fields of ``run_record(spec)`` that differ from ``recorded`` (a run's settings.json), the
+    :data:`SPEED_SETTINGS` aside."""
+    now = _comparable(json.loads(json.dumps(run_record(spec), default=float)))  # as the file holds it: lists, not tuples
+    recorded = _comparable(recorded)
     return [key for key, value in now.items() if recorded.get(key) != value]

@@ -332,9 +332,6 @@ class RecurrentPlanningStep:
     def __init__(self, model: RecurrentDynamics, state: tuple[torch.Tensor, torch.Tensor]) -> None:
         self.model, self.state = model, state
 
-    def prepare(self, rows: int, horizon: int) -> None:
-        """Nothing to draw: the recurrent model's rollouts are deterministic."""
-
     def begin(self, n_candidates: int) -> StepFn:
         model = self.model
         carry = tuple(part.repeat_interleave(n_candidates, dim=1) for part in self.state)

@@ -14,11 +14,10 @@ from regmpc.common.types import RewardFn, StepFn, TerminationFn
 
 
 class PlanningStep(Protocol):
-    """A model's step for planning rollouts; ``prepare(rows, horizon)`` draws whatever the next rollout
-    samples, ``begin(n_candidates)`` gives the step function of that rollout of ``n_candidates``
-    sequences per start state (a recurrent model starts its state there)."""
-
-    def prepare(self, rows: int, horizon: int) -> None: ...
+    """A model's step for planning rollouts; ``begin(n_candidates)`` gives the step function of one
+    rollout of ``n_candidates`` sequences per start state (a recurrent model starts its state there).
+    A step that samples may also have ``prepare(rows, horizon)``, called before each rollout, to draw
+    what the rollout will use (so a compiled rollout draws nothing: see ``models.ParticleStep``)."""
 
     def begin(self, n_candidates: int) -> StepFn: ...
 
@@ -74,7 +73,9 @@ class TrajectoryObjective:
         n_problems, n_candidates, horizon, _ = actions.shape
         if n_problems != self.start_obs.shape[0]:
             raise ValueError(f"actions are for {n_problems} start states, the objective has {self.start_obs.shape[0]}.")
-        self.step.prepare(n_problems * n_candidates, horizon)
+        prepare = getattr(self.step, "prepare", None)  # optional: a step without one draws as it goes
+        if prepare is not None:
+            prepare(n_problems * n_candidates, horizon)
         if self.compile and torch.is_grad_enabled():
             return compiled_rollout(self, actions)
         return self.rollout(actions)
