@@ -36,11 +36,6 @@ def _cpu_bfloat16_unit() -> str | None:
     return next((flag for flag in _CPU_BF16_FLAGS if flag in flags), None)
 
 
-def _cpu_has_fast_bfloat16() -> bool:
-    """Whether this CPU multiplies bfloat16 matrices in hardware (AMX or AVX512-BF16)."""
-    return _cpu_bfloat16_unit() is not None
-
-
 @dataclass(frozen=True)
 class Precision:
     """What a planning network's hidden layers compute in.
@@ -71,10 +66,11 @@ CPU_AUTO = Precision(torch.bfloat16, min_rows=384, min_rows_autograd=1024)
 CPU_AUTO_AVX512_BF16 = Precision(torch.bfloat16, min_rows=64, min_rows_autograd=96)
 
 
-def check_planning_dtype(name: str) -> None:
-    """:raises ValueError: ``name`` is not one of :data:`PLANNING_DTYPES`."""
+def check_dtype_name(setting: str, name: str) -> None:
+    """:raises ValueError: ``name``, the value of ``setting`` (planning_dtype, fit_dtype), is not one of
+    :data:`PLANNING_DTYPES`."""
     if name not in PLANNING_DTYPES:
-        raise ValueError(f"planning_dtype must be one of {', '.join(map(repr, PLANNING_DTYPES))}, got {name!r}.")
+        raise ValueError(f"{setting} must be one of {', '.join(map(repr, PLANNING_DTYPES))}, got {name!r}.")
 
 
 def resolve_planning_dtype(name: str, device: torch.device | str, compiled: bool = False) -> Precision:
@@ -87,9 +83,9 @@ def resolve_planning_dtype(name: str, device: torch.device | str, compiled: bool
 
     :raises ValueError: ``name`` is not one of :data:`PLANNING_DTYPES`.
     """
-    check_planning_dtype(name)
+    check_dtype_name("planning_dtype", name)
     device = torch.device(device)
-    if name == "bfloat16" and device.type == "cpu" and not _cpu_has_fast_bfloat16():
+    if name == "bfloat16" and device.type == "cpu" and _cpu_bfloat16_unit() is None:
         # oneDNN emulates bfloat16 products without AMX or AVX512-BF16: 2.9 against 54 GFLOPS in
         # float32 on an AVX2 AMD EPYC (benchmarks/LOG.md, "Planning in bfloat16").
         warnings.warn(
@@ -115,7 +111,7 @@ def bfloat16_is_fast(device: torch.device | str) -> bool:
     device = torch.device(device)
     if device.type == "cuda":
         return torch.cuda.is_available() and torch.cuda.is_bf16_supported()
-    return device.type == "cpu" and _cpu_has_fast_bfloat16()
+    return device.type == "cpu" and _cpu_bfloat16_unit() is not None
 
 
 def weights_version(module: nn.Module) -> tuple[tuple[int, int], ...]:

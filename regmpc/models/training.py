@@ -9,24 +9,16 @@ from collections.abc import Callable
 import torch
 
 from regmpc.common.progress import progress_bar
-from regmpc.models.frozen import PLANNING_DTYPES, bfloat16_is_fast
-
-FIT_DTYPES = PLANNING_DTYPES  # the same three names: "auto", "float32", "bfloat16"
-
-
-def check_fit_dtype(name: str) -> None:
-    """:raises ValueError: ``name`` is not one of :data:`FIT_DTYPES`."""
-    if name not in FIT_DTYPES:
-        raise ValueError(f"fit_dtype must be one of {', '.join(map(repr, FIT_DTYPES))}, got {name!r}.")
+from regmpc.models.frozen import bfloat16_is_fast, check_dtype_name
 
 
 def resolve_fit_dtype(name: str, device: torch.device | str) -> torch.dtype:
     """What a fit's matrix products compute in: ``"auto"`` is bfloat16 where the device multiplies it in
     hardware (:func:`~regmpc.models.frozen.bfloat16_is_fast`), float32 elsewhere.
 
-    :raises ValueError: ``name`` is not one of :data:`FIT_DTYPES`.
+    :raises ValueError: ``name`` is not "auto", "float32" or "bfloat16".
     """
-    check_fit_dtype(name)
+    check_dtype_name("fit_dtype", name)
     if name == "auto":
         return torch.bfloat16 if bfloat16_is_fast(device) else torch.float32
     return getattr(torch, name)

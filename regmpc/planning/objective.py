@@ -140,7 +140,7 @@ def compiled_rollout(objective: TrajectoryObjective, actions: torch.Tensor) -> t
     if "failed" in _COMPILED:
         return objective.rollout(actions)
     if "rollout" not in _COMPILED:
-        _COMPILED["rollout"] = torch.compile(_rollout, dynamic=False)
+        _COMPILED["rollout"] = torch.compile(TrajectoryObjective.rollout, dynamic=False)
     try:
         return _COMPILED["rollout"](objective, actions)
     except Exception as error:  # whatever the compiler raises; the eager call below re-raises the rollout's own errors
@@ -153,10 +153,6 @@ def compiled_rollout(objective: TrajectoryObjective, actions: torch.Tensor) -> t
         )
         # A failed compilation applied none of the rollout's effects: its drawn noise is still there to use.
         return objective.rollout(actions)
-
-
-def _rollout(objective: TrajectoryObjective, actions: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any]]:
-    return objective.rollout(actions)
 
 
 class ParticleObjective:

@@ -25,8 +25,8 @@ from regmpc.common.checks import MAX_PLANNING_ROWS, check_integer, check_number
 from regmpc.common.denormals import flush_denormals
 from regmpc.common.types import History, RewardFn, TerminationFn
 from regmpc.models import Dynamics, WindowRegularizer, make_dynamics, make_regularizer
-from regmpc.models.frozen import check_planning_dtype, resolve_planning_dtype
-from regmpc.models.training import check_fit_dtype, resolve_fit_dtype
+from regmpc.models.frozen import check_dtype_name, resolve_planning_dtype
+from regmpc.models.training import resolve_fit_dtype
 from regmpc.planning import Objective, Planner, TrajectoryObjective, make_planner
 from regmpc.planning.objective import ParticleObjective
 from regmpc.regmpc.plan_state import PlanState, PlanStateLayout
@@ -74,8 +74,8 @@ class MPCSettings:
         for name in ("planner_kwargs", "regularizer_kwargs", "dynamics_kwargs"):
             if getattr(self, name) is not None and not isinstance(getattr(self, name), dict):
                 raise ValueError(f"{name} must be a dict of keywords or None, got {getattr(self, name)!r:.100}.")
-        check_planning_dtype(self.planning_dtype)
-        check_fit_dtype(self.fit_dtype)
+        check_dtype_name("planning_dtype", self.planning_dtype)
+        check_dtype_name("fit_dtype", self.fit_dtype)
         if not isinstance(self.planning_compile, bool):
             raise ValueError(f"planning_compile must be True or False, got {self.planning_compile!r:.100}.")
 
@@ -146,7 +146,7 @@ class MPCPolicy(BasePolicy):
         )
         device = self.action_low.device
         self.planning_dtype = resolve_planning_dtype(settings.planning_dtype, device, settings.planning_compile)
-        self.fit_dtype = resolve_fit_dtype(settings.fit_dtype, self.action_low.device)
+        self.fit_dtype = resolve_fit_dtype(settings.fit_dtype, device)
         self.last_plan_info: dict[str, Any] = {}
         self.planning_seed: int | None = None
         self.generator: torch.Generator | None = None
