@@ -12,7 +12,7 @@ from torch import nn
 from regmpc.models.frozen import FLOAT32, FrozenMLP, PlanningCache, Precision
 from regmpc.models.mlp import PAPER_HIDDEN_SIZES, SWISH, BatchedMLP
 from regmpc.models.regularizer import PlanningPenalty, WindowRegularizer
-from regmpc.models.training import fit_precision, member_indices, run_epochs
+from regmpc.models.training import fit_optimizer, fit_precision, member_indices, run_epochs
 
 Denoiser = Callable[[torch.Tensor], torch.Tensor]
 
@@ -85,7 +85,7 @@ class DenoisingAutoencoder(WindowRegularizer):
         matmul_dtype: torch.dtype = torch.float32,
     ) -> dict[str, float]:
         started = time.perf_counter()
-        optimizer = torch.optim.Adam(self.net.parameters(), lr=learning_rate)
+        optimizer = fit_optimizer(list(self.net.parameters()), learning_rate, matmul_dtype, windows.device)
 
         def step(batch: torch.Tensor) -> float:
             clean = windows[batch[0]]

@@ -18,7 +18,7 @@ from regmpc.models.frozen import FLOAT32, FrozenMLP, PlanningCache, Precision
 from regmpc.models.mlp import PAPER_HIDDEN_SIZES, SWISH, BatchedMLP
 from regmpc.models.normalizer import MIN_INPUT_STD, Normalizer
 from regmpc.models.propagation import ParticleStep, check_propagation, soft_clamp
-from regmpc.models.training import change_targets, fit_precision, member_indices, run_epochs, split_validation
+from regmpc.models.training import change_targets, fit_optimizer, fit_precision, member_indices, run_epochs, split_validation
 
 
 class ProbabilisticDynamics(Dynamics):
@@ -215,7 +215,7 @@ class ProbabilisticDynamics(Dynamics):
         weight_ids = {id(weight) for weight in weights}
         others = [p for p in self.parameters() if id(p) not in weight_ids]
         groups: list[dict[str, Any]] = [{"params": weights, "weight_decay": self.weight_decay}, {"params": others}]
-        optimizer = torch.optim.Adam(groups, lr=learning_rate)
+        optimizer = fit_optimizer(groups, learning_rate, matmul_dtype, inputs.device)
 
         def step(batch: torch.Tensor) -> float:
             with fit_precision(matmul_dtype, inputs.device):

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import contextlib
 from collections.abc import Callable
+from typing import Any
 
 import torch
 
@@ -35,6 +36,16 @@ def fit_precision(matmul_dtype: torch.dtype, device: torch.device | str) -> cont
     if matmul_dtype != torch.bfloat16:
         raise ValueError(f"A fit computes in float32 or bfloat16, got {matmul_dtype}.")
     return torch.autocast(torch.device(device).type, dtype=torch.bfloat16)
+
+
+def fit_optimizer(
+    params: Any, learning_rate: float, matmul_dtype: torch.dtype, device: torch.device | str
+) -> torch.optim.Adam:
+    """Adam over ``params`` (tensors or parameter groups on ``device``) for a fit computing in ``matmul_dtype``:
+    with bfloat16, torch's fused step (one kernel for all parameters: about a fifth of a small network's
+    bfloat16 fit); with float32 the unfused step, so float32 fits round exactly as earlier releases' did."""
+    fused = matmul_dtype != torch.float32 and torch.device(device).type in ("cpu", "cuda")
+    return torch.optim.Adam(params, lr=learning_rate, fused=fused or None)
 
 
 def member_indices(n_samples: int, n_members: int, bootstrap: bool, generator: torch.Generator | None) -> torch.Tensor:

@@ -87,7 +87,13 @@ class AdamPlanner(Planner):
         candidates = low + (high - low) * unit
         candidates[:, 0] = start
         best_per_restart, returns, history = projected_adam(
-            lambda actions: objective(actions)[0], candidates, low, high, self.iterations, self.learning_rate
+            lambda actions: objective(actions)[0],
+            candidates,
+            low,
+            high,
+            self.iterations,
+            self.learning_rate,
+            record_last=getattr(objective, "compiles_recorded_calls", False),  # optional on an Objective
         )
         best_return, index = returns.max(dim=1)
         best_plan = best_per_restart[torch.arange(n_problems, device=start.device), index]

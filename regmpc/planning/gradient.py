@@ -21,12 +21,15 @@ def projected_adam(
     iterations: int,
     learning_rate: float,
     progress: str | None = None,
+    record_last: bool = False,
 ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
     """Adam on ``start`` (..., H, A), projected onto [low, high] after every step; each sequence is
     optimised independently in the same batched computation. Non-finite scores count as ``-inf``
     and their gradients are dropped.
 
     :param progress: a progress-bar title, or None for none.
+    :param record_last: score the final iterate under autograd recording too, as the others (the same
+        scores; faster where recorded calls are compiled and unrecorded ones are not).
     :return: the best sequence seen per row (..., H, A), its score (...,) (``-inf`` where no
         score was ever finite; the row then holds ``start``), and every iteration's scores
         (iterations + 1, ...).
@@ -40,7 +43,7 @@ def projected_adam(
     with torch.enable_grad():
         for iteration in bar:
             last = iteration == iterations
-            with torch.set_grad_enabled(not last):
+            with torch.set_grad_enabled(record_last or not last):
                 scores = score_fn(actions)
             finite = torch.isfinite(scores)
             values = torch.where(finite, scores.detach(), torch.full_like(scores, -torch.inf))

@@ -27,6 +27,10 @@ class Penalty(Protocol):
 
 
 class Objective(Protocol):
+    """Action sequences (B, N, H, A) -> returns (B, N) and an info dict. An objective may also say
+    ``compiles_recorded_calls`` (True: calls autograd records run compiled, so a gradient planner scores
+    even its last iterate that way); without it a planner assumes False."""
+
     def __call__(self, actions: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any]]: ...
 
 
@@ -63,6 +67,10 @@ class TrajectoryObjective:
         self.regularizer = regularizer if reg_weight != 0.0 else None
         self.reg_weight = reg_weight
         self.unscale_action = unscale_action
+
+    @property
+    def compiles_recorded_calls(self) -> bool:
+        return self.compile
 
     def __call__(self, actions: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any]]:
         """:param actions: (B, N, H, A) scaled action sequences, N candidates per start state.
@@ -164,6 +172,10 @@ class ParticleObjective:
 
     def __init__(self, inner: TrajectoryObjective, n_particles: int) -> None:
         self.inner, self.n_particles = inner, n_particles
+
+    @property
+    def compiles_recorded_calls(self) -> bool:
+        return self.inner.compiles_recorded_calls
 
     def __call__(self, actions: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any]]:
         n_problems, n_candidates = actions.shape[:2]

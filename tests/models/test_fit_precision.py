@@ -11,7 +11,7 @@ from regmpc import RegularizedMPC
 from regmpc.models.dae import DenoisingAutoencoder
 from regmpc.models.dynamics import ProbabilisticDynamics
 from regmpc.models.frozen import bfloat16_is_fast
-from regmpc.models.training import fit_precision, resolve_fit_dtype
+from regmpc.models.training import fit_optimizer, fit_precision, resolve_fit_dtype
 from tests.helpers import TINY_AGENT
 
 
@@ -78,3 +78,11 @@ def test_fit_dtype_is_saved_and_a_file_from_before_it_fits_in_float32(tmp_path):
             archive.writestr(name, content)
     older = RegularizedMPC.load(tmp_path / "older.zip")
     assert older.fit_dtype == "float32" and older.policy.fit_dtype == torch.float32
+
+
+def test_bfloat16_fits_take_the_fused_adam_step_and_float32_fits_the_unfused_one():
+    weights = [torch.zeros(2, 2, requires_grad=True)]
+    assert fit_optimizer(weights, 1e-3, torch.bfloat16, "cpu").defaults["fused"] is True
+    assert not fit_optimizer(weights, 1e-3, torch.float32, "cpu").defaults["fused"]
+    groups = [{"params": weights, "weight_decay": 1e-4}]
+    assert fit_optimizer(groups, 1e-3, torch.bfloat16, "cpu").param_groups[0]["weight_decay"] == 1e-4

@@ -79,3 +79,23 @@ def test_planning_compile_is_checked_and_saved(tmp_path):
         RegularizedMPC("Pendulum-v1", **TINY_AGENT, planning_compile="yes")
     RegularizedMPC("Pendulum-v1", **TINY_AGENT, planning_compile=True).save(tmp_path / "agent.zip")
     assert RegularizedMPC.load(tmp_path / "agent.zip").planning_compile is True
+
+
+def test_adam_scores_its_last_iterate_recorded_only_for_an_objective_that_compiles_recorded_calls():
+    from regmpc.planning.gradient import projected_adam
+
+    assert objective(True, seed=0).compiles_recorded_calls and not objective(False, seed=0).compiles_recorded_calls
+    recorded = []
+
+    def score(actions: torch.Tensor) -> torch.Tensor:
+        recorded.append(torch.is_grad_enabled())
+        return -((actions - 0.3) ** 2).sum((-2, -1))
+
+    start, low, high = torch.zeros(2, 3, 4, 1), -torch.ones(1), torch.ones(1)
+    results = {}
+    for record_last in (False, True):
+        recorded.clear()
+        results[record_last] = projected_adam(score, start, low, high, 5, 0.1, record_last=record_last)
+        assert recorded == [True] * 5 + [record_last]
+    for plain, recorded_last in zip(results[False], results[True]):
+        assert torch.equal(plain, recorded_last)
