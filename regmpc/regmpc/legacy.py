@@ -130,19 +130,20 @@ def translate_settings(settings: dict[str, Any], warn: bool = True) -> dict[str,
     return settings
 
 
-def translate_agent_attributes(attributes: dict[str, Any], warn: bool = False) -> None:
-    """Move 0.1's flat settings among an agent's ``attributes`` (from its constructor, ``warn=True``, or an
-    archive saved by 0.1) into the parts' ``*_kwargs``, in place; 0.1's ``exploration_noise_std`` becomes
-    ``action_noise``, a ``NormalActionNoise`` of the shape of ``attributes["action_space"]``."""
+def translate_agent_attributes(attributes: dict[str, Any], from_constructor: bool) -> None:
+    """Move 0.1's flat settings among an agent's ``attributes`` (from its constructor, with a deprecation
+    warning, or from an archive saved by 0.1) into the parts' ``*_kwargs``, in place; 0.1's
+    ``exploration_noise_std`` becomes ``action_noise``, a ``NormalActionNoise`` of the shape of
+    ``attributes["action_space"]``."""
     if not has_legacy_settings(attributes):
         return
     names = (*LEGACY_NAMES, "planner", "regularizer", "dynamics", "policy_kwargs", "regularizer_epochs")
     old = {name: attributes[name] for name in names if name in attributes}
-    if warn:  # from the constructor: the *_kwargs given beside the old names win
+    # From the constructor the *_kwargs given beside the old names win; a 0.1 archive has no *_kwargs, and
+    # what the constructor put there (PETS's ensemble) must not win over the file's settings.
+    if from_constructor:
         old.update({name: attributes[name] for name in ("planner_kwargs", "regularizer_kwargs", "dynamics_kwargs")})
-    # From a 0.1 archive, which has no *_kwargs, what the constructor put there (PETS's ensemble)
-    # must not win over the file's settings.
-    translated = translate_settings(old, warn=warn)
+    translated = translate_settings(old, warn=from_constructor)
     noise_std = attributes.get("exploration_noise_std") or 0.0
     if noise_std > 0 and attributes.get("action_noise") is None:
         shape = attributes["action_space"].shape or (1,)

@@ -233,7 +233,7 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
         self.fit_samples = fit_samples
         self.reward_fn, self.termination_fn = reward_fn, termination_fn
         self.__dict__.update(legacy_settings)
-        self._translate_settings(warn=True)
+        self._translate_settings(from_constructor=True)
         self.algorithm = type(self).__name__
         setattr(self, ARCHIVE_MARKER, __version__)
         self.n_model_fits = 0
@@ -304,7 +304,7 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
         return MPCSettings(**{name: getattr(self, name) for name in MPCSettings.names()})
 
     def _setup_model(self) -> None:
-        self._translate_settings()  # an archive saved by 0.1
+        self._translate_settings(from_constructor=False)  # an archive saved by 0.1 (SB3's load)
         self.__dict__.update(self.__dict__.pop("_load_overrides", {}))  # load()'s keywords win over the file
         self._setup_lr_schedule()
         self.set_random_seed(self.seed)
@@ -322,10 +322,10 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
         self._plan_state = None
         self._episode_log = []
 
-    def _translate_settings(self, warn: bool = False) -> None:
+    def _translate_settings(self, from_constructor: bool) -> None:
         """Move 0.1's flat settings (``icem_beta``, ``dae_window``, ...; from the constructor or an
         archive saved by 0.1) into the parts' ``*_kwargs``."""
-        translate_agent_attributes(self.__dict__, warn=warn)
+        translate_agent_attributes(self.__dict__, from_constructor)
 
     def set_random_seed(self, seed: int | None = None) -> None:
         """SB3's seeding (Python, NumPy, torch, the action space), and the planners' own generator."""
