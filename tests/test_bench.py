@@ -319,3 +319,20 @@ def test_a_report_regenerated_from_the_same_runs_prints_the_same_intervals():
     assert interval(scores) == interval(scores)
     returns = np.array([[1.0, 2.0, 3.0], [2.0, 5.0, 1.0], [0.0, 1.0, 4.0]])
     np.testing.assert_array_equal(curve_band(returns)[1], curve_band(returns)[1])
+
+
+def test_the_report_tabulates_the_later_episodes_of_long_runs():
+    from regmpc.bench.report import later_table
+
+    episodes = [float(number) for number in range(1, 51)]  # episode k returns k
+    groups = {
+        ("Task-v0", "long"): [{"train": episodes}],
+        ("Task-v0", "thirty"): [{"train": episodes[:30]}, {"train": episodes[:32]}],
+        ("Task-v0", "short"): [{"train": episodes[:10]}],
+    }
+    lines = later_table(groups)
+    assert "| task | agent | seeds | episodes | last 20 | eps 21-25 | eps 46-50 |" in lines
+    assert "| Task-v0 | long | 1 | 50 | 40 | 23 | 48 |" in lines  # 31-50: 40.5, shown as the report rounds
+    assert "| Task-v0 | thirty | 2 | 30 | 20 [20, 20] | 23 [23, 23] | - |" in lines  # the last 20 both reached: 11-30
+    assert not any("short" in line for line in lines)
+    assert later_table({("Task-v0", "short"): groups[("Task-v0", "short")]}) == []

@@ -138,6 +138,38 @@ def velocity_table(groups: dict[tuple[str, str], list[dict[str, Any]]]) -> list[
     ]
 
 
+LONG_RUN_EPISODES = 20  # from this many training episodes a run's later windows are tabulated
+LATER_WINDOWS = ((21, 25), (46, 50))  # first and last episodes, counted from 1: BRO's and DroQ's step budgets
+
+
+def later_table(groups: dict[tuple[str, str], list[dict[str, Any]]]) -> list[str]:
+    """Lines of a table of the later training episodes of the groups whose runs are long (at least
+    ``LONG_RUN_EPISODES`` each): the mean return of the last 20 episodes (the paper's Fig. 6 metric) and
+    of each window in ``LATER_WINDOWS`` the runs reached; none without such groups."""
+
+    def window(runs: list[dict[str, Any]], first: int, last: int) -> str:
+        return _cell(interval(np.array([np.mean(run["train"][first - 1 : last]) for run in runs])))
+
+    rows = []
+    for (task, agent), runs in sorted(groups.items()):
+        episodes = min(len(run["train"]) for run in runs)
+        if episodes >= LONG_RUN_EPISODES:
+            cells = [window(runs, episodes - 19, episodes)]
+            cells += [window(runs, first, last) if episodes >= last else "-" for first, last in LATER_WINDOWS]
+            rows.append(f"| {task} | {agent} | {len(runs)} | {episodes} | " + " | ".join(cells) + " |")
+    if not rows:
+        return []
+    return [
+        "",
+        f"Later training episodes (runs of {LONG_RUN_EPISODES} or more): the mean return of the last 20 episodes all "
+        "seeds reached (the paper's Fig. 6), and of later windows where reached:",
+        "",
+        "| task | agent | seeds | episodes | last 20 | " + " | ".join(f"eps {a}-{b}" for a, b in LATER_WINDOWS) + " |",
+        "|---|---|---|---|---|" + "---|" * len(LATER_WINDOWS),
+        *rows,
+    ]
+
+
 def is_earlier(agent: str) -> bool:
     return EARLIER[:-1] in agent
 
@@ -336,6 +368,7 @@ def report(
         axis.set_xlabel("training episode")
         axis.set_ylabel("return")
         axis.legend(fontsize=7)
+    lines += later_table(groups)
     lines += velocity_table(groups)
     if any_replayed:
         lines += [
