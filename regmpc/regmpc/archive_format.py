@@ -23,6 +23,7 @@ TRAINING_SETTINGS = (
     "regularizer_epochs",
     "model_epochs",
     "fit_samples",
+    "reg_weight_warmup",
     "learning_rate",
     "batch_size",
     "model_val_fraction",

@@ -58,6 +58,10 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
     :param horizon: planning horizon H in steps (paper: 25 Cartpole/Reacher/Pusher, 30 Half-cheetah, 35 Ant).
     :param regularizer: "dae" (the paper's method), "gaussian" (its baseline) or "none".
     :param reg_weight: penalty weight alpha (>= 0).
+    :param reg_weight_warmup: planned episodes over which the penalty weight rises to ``reg_weight``, so the
+        first plans may leave the little data there is (exploration the regulariser would forbid): the episode
+        planned after the k-th fit plans with ``reg_weight * min(1, k / (reg_weight_warmup + 1))``. 0: the whole
+        weight from the first planned episode (the paper).
     :param regularizer_kwargs: the regulariser's settings: ``window`` (pairs per window w),
         ``noise_std`` (DAE noise sigma), ``stop_gradient``, ``hidden_sizes``, ``activation``.
     :param regularizer_epochs: regulariser passes per fit (default: ``model_epochs``).
@@ -121,6 +125,7 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
         horizon: int = 30,
         regularizer: str = "dae",
         reg_weight: float = 0.1,
+        reg_weight_warmup: int = 0,
         regularizer_kwargs: dict[str, Any] | None = None,
         regularizer_epochs: int | None = None,
         dynamics: str = "probabilistic",
@@ -182,6 +187,7 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
             model_epochs,
             regularizer_epochs,
             fit_samples,
+            reg_weight_warmup,
             model_val_fraction,
             action_noise,
             replay_buffer_kwargs,
@@ -230,7 +236,7 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
             regularizer_epochs,
             model_val_fraction,
         )
-        self.fit_samples = fit_samples
+        self.fit_samples, self.reg_weight_warmup = fit_samples, reg_weight_warmup
         self.reward_fn, self.termination_fn = reward_fn, termination_fn
         self.__dict__.update(legacy_settings)
         self._translate_settings(from_constructor=True)
@@ -382,6 +388,7 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
         callback.on_training_start(locals(), globals())
         assert self.env is not None
         while self.num_timesteps < total_timesteps:
+            self._warm_up_reg_weight()
             rollout = self.collect_rollouts(
                 self.env,
                 train_freq=self.train_freq,  # type: ignore[arg-type]
@@ -422,6 +429,13 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
         self.logger.record("train/transitions", self.replay_buffer.size() * self.n_envs)
         for key, value in metrics.items():
             self.logger.record(f"train/{key}", value)
+
+    def _warm_up_reg_weight(self) -> None:
+        """Give the policy the penalty weight of the episode about to be planned (see ``reg_weight_warmup``);
+        ``reg_weight`` itself, the saved setting, stays."""
+        if self.reg_weight_warmup > 0:
+            ramp = min(1.0, self.n_model_fits / (self.reg_weight_warmup + 1))
+            self.policy.change_settings(reg_weight=self.reg_weight * ramp)
 
     def _passes(self, epochs: int, transitions: int) -> int:
         """Passes of a fit over ``transitions``: ``epochs``, at most ``fit_samples // transitions`` (and at least 1)."""

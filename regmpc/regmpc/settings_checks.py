@@ -17,6 +17,7 @@ def check_training_settings(
     model_epochs: Any,
     regularizer_epochs: Any,
     fit_samples: Any,
+    reg_weight_warmup: Any,
     model_val_fraction: Any,
     action_noise: Any,
     replay_buffer_kwargs: Any,
@@ -31,6 +32,7 @@ def check_training_settings(
         check_integer("regularizer_epochs (None: model_epochs)", regularizer_epochs, *LIMITS["regularizer_epochs"])
     if fit_samples is not None:
         check_integer("fit_samples (None: no bound)", fit_samples, *LIMITS["fit_samples"])
+    check_integer("reg_weight_warmup", reg_weight_warmup, *LIMITS["reg_weight_warmup"])
     if not (isinstance(model_val_fraction, int | float) and 0 <= model_val_fraction < 1):
         raise ValueError(f"model_val_fraction must be in [0, 1), got {model_val_fraction!r}.")
     check_integer("buffer_size", buffer_size)
