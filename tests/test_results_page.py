@@ -27,7 +27,7 @@ CLAIMS = {
     "antgear30": ([RESULTS / "antgear30"], ["cem_dae", "cem", "adam_dae", "sac", "td3", "ddpg"], ["regmpc/AntGear30-v5"]),
     "pets_tasks": (
         [RESULTS / "pets_tasks", RESULTS / "cartpole_adam"],
-        ["cem_dae", "cem", "adam_dae", "adam", "adam_dae_lr0.1"],
+        ["cem_dae", "cem", "adam_dae", "adam", "adam_dae_lr0.1", "sac", "td3", "ddpg"],
         ["regmpc/CartpoleSwingup-v0", "regmpc/Reacher7DoF-v0", "regmpc/Pusher7DoF-v1"],
     ),
 }
@@ -58,9 +58,9 @@ def test_every_table_row_of_the_results_page_is_a_regenerated_report_row(regener
     [
         ("HalfCheetah-v5", {"Adam + DAE": "adam_dae", "SAC": "sac", "TD3": "td3", "DDPG": "ddpg"}),
         ("regmpc/AntGear30-v5", {"CEM + DAE": "cem_dae", "SAC": "sac", "TD3": "td3", "DDPG": "ddpg"}),
-        ("regmpc/CartpoleSwingup-v0", {"CEM + DAE": "cem_dae"}),
-        ("regmpc/Reacher7DoF-v0", {"CEM + DAE": "cem_dae"}),
-        ("regmpc/Pusher7DoF-v1", {"Adam + DAE": "adam_dae"}),
+        ("regmpc/CartpoleSwingup-v0", {"CEM + DAE": "cem_dae", "SAC": "sac", "TD3": "td3", "DDPG": "ddpg"}),
+        ("regmpc/Reacher7DoF-v0", {"CEM + DAE": "cem_dae", "SAC": "sac", "TD3": "td3", "DDPG": "ddpg"}),
+        ("regmpc/Pusher7DoF-v1", {"Adam + DAE": "adam_dae", "SAC": "sac", "TD3": "td3", "DDPG": "ddpg"}),
     ],
 )
 def test_the_front_page_results_are_the_regenerated_episodes_8_to_10(regenerated, task, rows):
