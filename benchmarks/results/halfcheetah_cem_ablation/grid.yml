@@ -25,3 +25,27 @@ agents:
   # overrates most (imagined 43-58, real -2 to 5); half the spread keeps it nearer the data, as
   # Adam's small steps from the warm start do.
   cem_dae_std0.25: {algo: regmpc, settings: {planner_kwargs: {population_size: 500, n_elites: 50, iterations: 5, initial_std: 0.25}}}
+  # How CEM turns its scores into a plan (issue 47 item 3): the mean of the final elites is a plan
+  # nobody scored, which on a multi-modal objective can fall between two gaits; the best sampled
+  # candidate is one the regularised objective scored highest.
+  cem_dae_best: {algo: regmpc, settings: {planner_kwargs: {population_size: 500, n_elites: 50, iterations: 5, execute: best}}}
+  # The same 2500 model rollouts per step spent on more, smaller iterations: the distribution moves
+  # further from the warm start in small steps.
+  cem_dae_pop100_iter25: {algo: regmpc, settings: {planner_kwargs: {population_size: 100, n_elites: 10, iterations: 25}}}
+  # CEM on everything Adam + DAE's shipped config plans with (zoo_configs/regmpc_adam.yml): the ensemble of 5
+  # with 5 particles (TS-inf), horizon 15, the shaped planning reward, 200 epochs, alpha 1, DAE noise 0.2;
+  # the population cut to 200 so a step costs what the shipped CEM's does: 200 candidates x 5 particles x 15
+  # steps x 5 iterations = 500 x 1 x 30 x 5 = 75 000 model rows an environment step. If this learns, the
+  # settings held CEM back; if not, the planner does.
+  cem_dae_adam_model:
+    algo: regmpc
+    settings:
+      horizon: 15
+      planner_kwargs: {population_size: 200, n_elites: 20, iterations: 5}
+      dynamics_kwargs: {ensemble_size: 5}
+      n_particles: 5
+      propagation: ts_inf
+      reward_fn: HalfCheetah-v5/upright-shaped
+      model_epochs: 200
+      reg_weight: 1.0
+      regularizer_kwargs: {noise_std: 0.2}
