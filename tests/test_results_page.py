@@ -27,8 +27,10 @@ CLAIMS = {
     "antgear30": ([RESULTS / "antgear30"], ["cem_dae", "cem", "adam_dae", "sac", "td3", "ddpg"], ["regmpc/AntGear30-v5"]),
     "pets_tasks": (
         [RESULTS / "pets_tasks", RESULTS / "cartpole_adam"],
-        ["cem_dae", "cem", "adam_dae", "adam", "adam_dae_lr0.1", "adam_dae (earlier settings)", "adam (earlier settings)"]
-        + ["sac", "td3", "ddpg"],
+        [
+            *("cem_dae", "cem", "adam_dae", "adam", "adam_dae_lr0.1"),
+            *("adam_dae (earlier settings)", "adam (earlier settings)", "sac", "td3", "ddpg"),
+        ],
         ["regmpc/CartpoleSwingup-v0", "regmpc/Reacher7DoF-v0", "regmpc/Pusher7DoF-v1"],
     ),
 }
