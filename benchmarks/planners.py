@@ -37,7 +37,7 @@ import numpy as np
 import torch
 
 from regmpc import RegularizedMPC
-from regmpc.bench.plan_quality import ENV_ID, planner_settings, real_return, start_states, train_model
+from regmpc.bench.plan_quality import ENV_ID, closed_loop_return, planner_settings, real_return, start_states, train_model
 from regmpc.planning import planner_names
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -77,20 +77,6 @@ def measure(agent: RegularizedMPC, states: list, env: gym.Env, rounds: int) -> d
         rows.append((1000 * best, objective.sequences, imagined, real))
     ms, sequences, imagined, real = (float(np.mean(column)) for column in zip(*rows))
     return {"ms": ms, "sequences": sequences, "imagined": imagined, "real": real, "gap": imagined - real}
-
-
-def closed_loop_return(agent: RegularizedMPC, env: gym.Env, qpos: np.ndarray, qvel: np.ndarray, steps: int) -> float:
-    env.reset(seed=0)
-    env.unwrapped.set_state(qpos, qvel)  # type: ignore[attr-defined]
-    obs = env.unwrapped._get_obs()  # type: ignore[attr-defined]
-    state, start, total = None, np.array([True]), 0.0
-    for _ in range(steps):
-        action, state = agent.predict(obs, state=state, episode_start=start, deterministic=True)
-        obs, reward, terminated, _, _ = env.step(action)
-        total, start = total + float(reward), np.array([False])
-        if terminated:
-            break
-    return total
 
 
 def main() -> None:

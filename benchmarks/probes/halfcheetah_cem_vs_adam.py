@@ -28,7 +28,7 @@ import numpy as np
 import torch
 
 from regmpc import RegularizedMPC
-from regmpc.bench.plan_quality import mean_and_error, real_return
+from regmpc.bench.plan_quality import closed_loop_return, mean_and_error, real_return
 
 ENV_ID = "HalfCheetah-v5"
 
@@ -69,20 +69,6 @@ def open_loop(agent: RegularizedMPC, env: gym.Env, observations: np.ndarray) -> 
     return imagined, real, 1000 * float(np.mean(seconds))
 
 
-def closed_loop(agent: RegularizedMPC, env: gym.Env, obs: np.ndarray, steps: int) -> float:
-    env.reset(seed=0)
-    env.unwrapped.set_state(*state_of(obs))  # type: ignore[attr-defined]
-    obs = env.unwrapped._get_obs()  # type: ignore[attr-defined]
-    state, start, total = None, np.array([True]), 0.0
-    for _ in range(steps):
-        action, state = agent.predict(obs, state=state, episode_start=start, deterministic=True)
-        obs, reward, terminated, _, _ = env.step(action)
-        total, start = total + float(reward), np.array([False])
-        if terminated:
-            break
-    return total
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("run", type=pathlib.Path, help="a run folder with agent.zip and replay_buffer.npz")
@@ -107,7 +93,9 @@ def main() -> None:
         agent = RegularizedMPC.load(args.run / "agent.zip", seed=args.seed, **overrides)
         open_loop(agent, env, observations[:1])  # untimed: a compiled planner compiles here
         imagined, real, ms = open_loop(agent, env, observations)
-        closed = [closed_loop(agent, env, obs, args.closed_loop_steps) for obs in observations[: args.closed_loop]]
+        closed = [
+            closed_loop_return(agent, env, *state_of(obs), args.closed_loop_steps) for obs in observations[: args.closed_loop]
+        ]
         print(
             f"{name:<20} {ms:8.0f} {mean_and_error(imagined):>16} {mean_and_error(real):>17} "
             f"{' '.join(f'{value:.0f}' for value in closed):>12}",

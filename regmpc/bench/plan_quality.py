@@ -79,6 +79,22 @@ def real_return(env: gym.Env, qpos: np.ndarray, qvel: np.ndarray, actions: np.nd
     return total
 
 
+def closed_loop_return(agent: RegularizedMPC, env: gym.Env, qpos: np.ndarray, qvel: np.ndarray, steps: int) -> float:
+    """The simulator's return of ``steps`` steps of MPC (``agent.predict``, warm starts threaded through its
+    state) from the state (qpos, qvel), stopping at termination."""
+    env.reset(seed=0)
+    env.unwrapped.set_state(qpos, qvel)  # type: ignore[attr-defined]
+    obs = env.unwrapped._get_obs()  # type: ignore[attr-defined]
+    state, start, total = None, np.array([True]), 0.0
+    for _ in range(steps):
+        action, state = agent.predict(obs, state=state, episode_start=start, deterministic=True)
+        obs, reward, terminated, _, _ = env.step(action)
+        total, start = total + float(reward), np.array([False])
+        if terminated:
+            break
+    return total
+
+
 def mean_and_error(values: list[float]) -> str:
     """``mean ± standard error`` of ``values``, as the plan-quality tables print it."""
     array = np.asarray(values)
