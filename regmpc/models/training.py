@@ -42,8 +42,8 @@ def fit_optimizer(
     params: Any, learning_rate: float, matmul_dtype: torch.dtype, device: torch.device | str
 ) -> torch.optim.Adam:
     """Adam over ``params`` (tensors or parameter groups on ``device``) for a fit computing in ``matmul_dtype``:
-    with bfloat16, torch's fused step (one kernel for all parameters: about a fifth of a small network's
-    bfloat16 fit); with float32 the unfused step, so float32 fits round exactly as earlier releases' did."""
+    with bfloat16, torch's fused step (one kernel for all parameters; what it saves: benchmarks/LOG.md); with
+    float32 the unfused step, so float32 fits round exactly as earlier releases' did."""
     fused = matmul_dtype != torch.float32 and torch.device(device).type in ("cpu", "cuda")
     return torch.optim.Adam(params, lr=learning_rate, fused=fused or None)
 
