@@ -33,7 +33,7 @@ from regmpc.bench.plan_quality import closed_loop_return, mean_and_error, real_r
 ENV_ID = "HalfCheetah-v5"
 
 
-def variants(horizon: int) -> dict[str, dict[str, Any]]:
+def variants() -> dict[str, dict[str, Any]]:
     """Load overrides of each planner; CEM's population is 200 so that with the agent's particles a CEM step
     sends as many rows through the model as the shipped CEM's 500 x 30 x 5 on one network."""
     cem = {"population_size": 200, "n_elites": 20, "iterations": 5}
@@ -89,7 +89,7 @@ def main() -> None:
     print(f"{args.run}: {size} transitions, {probe.n_model_fits} fits; {args.states} states of the last episode")
     print(f"horizon {probe.horizon}, reward {probe.reward_origin.get('reward_fn')}, reg_weight {probe.reg_weight}")
     print(f"{'planner':<20} {'ms/plan':>8} {'imagined':>16} {'real (open loop)':>17} {'closed loop':>12}")
-    for name, overrides in variants(probe.horizon).items():
+    for name, overrides in variants().items():
         agent = RegularizedMPC.load(args.run / "agent.zip", seed=args.seed, **overrides)
         open_loop(agent, env, observations[:1])  # untimed: a compiled planner compiles here
         imagined, real, ms = open_loop(agent, env, observations)

@@ -45,6 +45,7 @@ def fit_optimizer(
     with bfloat16, torch's fused step (one kernel for all parameters; what it saves: benchmarks/LOG.md); with
     float32 the unfused step, so float32 fits round exactly as earlier releases' did."""
     fused = matmul_dtype != torch.float32 and torch.device(device).type in ("cpu", "cuda")
+    # None, not False, for the unfused step: fused=False would also turn off the multi-tensor (foreach) step.
     return torch.optim.Adam(params, lr=learning_rate, fused=fused or None)
 
 
