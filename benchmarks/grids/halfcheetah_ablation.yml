@@ -146,3 +146,12 @@ agents:
     settings: {<<: *paper, regularizer: none, horizon: 15, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf, reward_fn: HalfCheetah-v5/upright-shaped}
     tasks: [HalfCheetah-v5]
     seeds: [0, 1, 2]
+  # Seventh round (2026-12-21): exploration the regulariser does not forbid (the paper names the lack of
+  # it as its method's limit). The shipped config (zoo_configs/regmpc_adam.yml, 0.6.1) with the DAE
+  # penalty rising over the first planned episodes: alpha/4, alpha/2, 3 alpha/4, then alpha. Compare with
+  # the shipped config's own seed-0 run on 0.6.1 (benchmarks/results/speed_halfcheetah/0.6.1).
+  adam_dae_warmup3:
+    algo: regmpc_adam
+    settings: {reg_weight_warmup: 3}
+    tasks: [HalfCheetah-v5]
+    seeds: [0, 1, 2]
