@@ -25,13 +25,14 @@ from regmpc.common.mujoco_log import route_mujoco_warnings
 from regmpc.common.parts import accepted_keywords, unknown_keywords
 from regmpc.common.reporting import EpisodeTable, drop_stdout_table, has_callback
 from regmpc.common.rewards import RewardSpec, known_reward, named_reward
-from regmpc.regmpc.episode_record import EpisodeRecord
+from regmpc.regmpc.fit_schedule import FitSchedule
 from regmpc.regmpc.legacy import LEGACY_NAMES, translate_agent_attributes
 from regmpc.regmpc.live_settings import LiveSettings
 from regmpc.regmpc.policies import MPCPolicy, MPCSettings
 from regmpc.regmpc.saving import AgentArchive
 from regmpc.regmpc.settings_checks import check_training_settings
 from regmpc.regmpc.shipped import ShippedConfigs
+from regmpc.regmpc.training_steps import TrainingSteps
 from regmpc.version import __version__
 
 SelfRegularizedMPC = TypeVar("SelfRegularizedMPC", bound="RegularizedMPC")
@@ -39,7 +40,7 @@ SelfRegularizedMPC = TypeVar("SelfRegularizedMPC", bound="RegularizedMPC")
 DEFAULT_EPISODE_LENGTH = 1000
 
 
-class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, OffPolicyAlgorithm):  # type: ignore[misc]  # save/load: another format than SB3's
+class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, TrainingSteps, FitSchedule, OffPolicyAlgorithm):  # type: ignore[misc]  # save/load: another format than SB3's
     """Model-predictive control on a learned dynamics model, regularised by a denoising autoencoder.
 
     Training follows the paper's Algorithm 1: random actions for ``learning_starts`` steps, then
@@ -404,70 +405,6 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, EpisodeRecord, 
                 self.train(gradient_steps=1, batch_size=self.batch_size)
         callback.on_training_end()
         return self
-
-    def train(self, gradient_steps: int, batch_size: int) -> None:
-        """Fit the dynamics model and the regulariser on the whole replay buffer (``model_epochs`` passes,
-        fewer where ``fit_samples`` bounds the fit)."""
-        assert self.replay_buffer is not None
-        self.policy.set_training_mode(True)
-        transitions = self.replay_buffer.size() * self.n_envs
-        metrics = self.policy.fit(
-            self.replay_buffer,
-            epochs=self._passes(self.model_epochs, transitions),
-            batch_size=batch_size,
-            learning_rate=float(self.lr_schedule(self._current_progress_remaining)),
-            regularizer_epochs=None if self.regularizer_epochs is None else self._passes(self.regularizer_epochs, transitions),
-            val_fraction=self.model_val_fraction,
-            progress=self.verbose >= 2 or getattr(self, "_fit_progress", False),  # the fit moves, not the steps
-        )
-        self.policy.set_training_mode(False)
-        self.n_model_fits += 1
-        self.last_fit_metrics = metrics
-        self.seconds_spent["model_fit"] += metrics.get("model_seconds", 0.0)
-        self.seconds_spent["regularizer_fit"] += metrics.get("regularizer_seconds", 0.0)
-        self.logger.record("train/n_fits", self.n_model_fits)
-        self.logger.record("train/transitions", self.replay_buffer.size() * self.n_envs)
-        for key, value in metrics.items():
-            self.logger.record(f"train/{key}", value)
-
-    def _warm_up_reg_weight(self) -> None:
-        """Give the policy the penalty weight of the episode about to be planned (see ``reg_weight_warmup``);
-        ``reg_weight`` itself, the saved setting, stays."""
-        if self.reg_weight_warmup > 0:
-            ramp = min(1.0, self.n_model_fits / (self.reg_weight_warmup + 1))
-            self.policy.change_settings(reg_weight=self.reg_weight * ramp)
-
-    def _passes(self, epochs: int, transitions: int) -> int:
-        """Passes of a fit over ``transitions``: ``epochs``, at most ``fit_samples // transitions`` (and at least 1)."""
-        if self.fit_samples is None:
-            return epochs
-        return min(epochs, max(1, self.fit_samples // max(transitions, 1)))
-
-    def _sample_action(
-        self, learning_starts: int, action_noise: ActionNoise | None = None, n_envs: int = 1
-    ) -> tuple[np.ndarray, np.ndarray]:
-        if self.n_model_fits == 0:
-            env_actions = np.array([self.action_space.sample() for _ in range(n_envs)])
-        else:
-            assert self._last_obs is not None
-            env_actions, self._plan_state = self.policy.predict(
-                self._last_obs,  # type: ignore[arg-type]
-                state=self._plan_state,
-                episode_start=self._last_episode_starts,
-                deterministic=False,
-            )
-            info = self.policy.last_plan_info
-            self.seconds_spent["planning"] += info["plan_seconds"]
-            self._ensure_episode_log(n_envs)
-            gain = info.get("planning_gain")
-            for env_index, log in enumerate(self._episode_log):
-                log["imagined_return"].append(float(info["imagined_return"][env_index]))
-                log["plan_seconds"].append(info["plan_seconds"])
-                log["planning_gain"].append(float("nan") if gain is None else float(gain[env_index]))
-        scaled_actions = self.policy.scale_action(env_actions)
-        if action_noise is not None and self.n_model_fits > 0:  # exploration around the plan
-            scaled_actions = np.clip(scaled_actions + action_noise(), -1.0, 1.0)
-        return self.policy.unscale_action(scaled_actions), scaled_actions
 
 
 _TUNED_DEFAULTS = {

@@ -1,6 +1,8 @@
-"""RegularizedMPC's per-episode record: a row per finished training episode (return, imagined vs
-real H-step returns, planning time and gain, and how the model that planned it did on it), kept in
-``episode_history`` and logged; a mixin the algorithm class lists before SB3's base."""
+"""RegularizedMPC's steps of training, SB3's per-step hooks: the action (random before the first fit,
+then the plan, with the plan's imagined return and time logged) and the stored transition, and the
+record of a finished episode (return, imagined vs real H-step returns, planning time and gain, and
+how the model that planned it did on it), kept in ``episode_history`` and logged; a mixin the
+algorithm class lists before SB3's base."""
 
 from __future__ import annotations
 
@@ -8,14 +10,15 @@ from typing import Any
 
 import numpy as np
 from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.noise import ActionNoise
 
 from regmpc.common.reporting import episode_row
 from regmpc.regmpc.diagnostics import episode_diagnostics, observation_groups
 
 
-class EpisodeRecord:
-    """Collects each env's steps of the running episode (``_episode_log``) and turns a finished one
-    into a row of ``episode_history``."""
+class TrainingSteps:
+    """Chooses each training action, collects each env's steps of the running episode
+    (``_episode_log``) and turns a finished one into a row of ``episode_history``."""
 
     _episode_log: list[dict[str, list[float]]]
     episode_history: list[dict[str, Any]]
@@ -27,6 +30,10 @@ class EpisodeRecord:
     replay_buffer: Any
     logger: Any
     _last_episode_starts: Any
+    _last_obs: Any
+    _plan_state: Any
+    action_space: Any
+    seconds_spent: dict[str, float]
 
     def _ensure_episode_log(self, n_envs: int) -> None:
         if len(self._episode_log) != n_envs:
@@ -72,3 +79,29 @@ class EpisodeRecord:
         for key in [*diagnostics, "planning_gain"]:
             if key in row and not isinstance(row[key], list):  # the per-observation lists stay in episode_history
                 self.logger.record(f"diagnostics/{key}", row[key])
+
+    def _sample_action(
+        self, learning_starts: int, action_noise: ActionNoise | None = None, n_envs: int = 1
+    ) -> tuple[np.ndarray, np.ndarray]:
+        if self.n_model_fits == 0:
+            env_actions = np.array([self.action_space.sample() for _ in range(n_envs)])
+        else:
+            assert self._last_obs is not None
+            env_actions, self._plan_state = self.policy.predict(
+                self._last_obs,  # type: ignore[arg-type]
+                state=self._plan_state,
+                episode_start=self._last_episode_starts,
+                deterministic=False,
+            )
+            info = self.policy.last_plan_info
+            self.seconds_spent["planning"] += info["plan_seconds"]
+            self._ensure_episode_log(n_envs)
+            gain = info.get("planning_gain")
+            for env_index, log in enumerate(self._episode_log):
+                log["imagined_return"].append(float(info["imagined_return"][env_index]))
+                log["plan_seconds"].append(info["plan_seconds"])
+                log["planning_gain"].append(float("nan") if gain is None else float(gain[env_index]))
+        scaled_actions = self.policy.scale_action(env_actions)
+        if action_noise is not None and self.n_model_fits > 0:  # exploration around the plan
+            scaled_actions = np.clip(scaled_actions + action_noise(), -1.0, 1.0)
+        return self.policy.unscale_action(scaled_actions), scaled_actions
