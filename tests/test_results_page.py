@@ -83,3 +83,18 @@ def test_the_front_page_results_are_the_regenerated_episodes_8_to_10(regenerated
             assert late in cells[("SAC", "TD3", "DDPG").index(name) + 1], (task, name)
         else:
             assert f"{name} {late}" in cells[0], (task, name)
+
+
+def test_the_50k_rows_of_both_pages_are_the_regenerated_later_episodes(tmp_path):
+    folders = [RESULTS / "halfcheetah_50k", RESULTS / "halfcheetah_50k_regmpc"]
+    markdown = report(folders, tmp_path, tasks=["HalfCheetah-v5"]).read_text()
+    later = [
+        parts
+        for parts in ([part.strip() for part in row.split("|")[1:-1]] for row in markdown.splitlines())
+        if len(parts) == 7 and parts[2].isdigit()
+    ]
+    assert {parts[1] for parts in later} >= {"adam_dae", "sac", "td3"}
+    page, readme = (ROOT / "BENCHMARKS.md").read_text(), (ROOT / "README.md").read_text()
+    for _, agent, seeds, episodes, last_20, early, late in later:
+        assert f"| {agent} | {seeds} | {episodes} | {last_20} | {early} | {late} |" in page, agent
+        assert last_20 in readme, agent
