@@ -39,7 +39,7 @@ agents:
     shipped_config: false
     settings: {<<: *paper, planner_kwargs: {iterations: 20, learning_rate: 0.1}}
     tasks: [regmpc/HalfCheetahDisplacement-v5]
-  # The penalty weight, the paper's most important setting: Fig. 3 (BENCHMARKS.md) shows Adam still
+  # The penalty weight, the paper's most important setting: Fig. 3 (benchmarks/LOG.md) shows Adam still
   # exploiting the 5-episode model at alpha 1 (imagined 86 against real 11), so three times the
   # shipped one, and a third of it.
   adam_dae_alpha3: {algo: regmpc_adam, shipped_config: false, settings: {<<: *paper, reg_weight: 3.0}, tasks: [regmpc/HalfCheetahDisplacement-v5]}
@@ -144,5 +144,14 @@ agents:
     algo: regmpc_adam
     shipped_config: false
     settings: {<<: *paper, regularizer: none, horizon: 15, dynamics_kwargs: {ensemble_size: 5}, n_particles: 5, propagation: ts_inf, reward_fn: HalfCheetah-v5/upright-shaped}
+    tasks: [HalfCheetah-v5]
+    seeds: [0, 1, 2]
+  # Seventh round (2026-12-21): exploration the regulariser does not forbid (the paper names the lack of
+  # it as its method's limit). The shipped config (zoo_configs/regmpc_adam.yml, 0.6.1) with the DAE
+  # penalty rising over the first planned episodes: alpha/4, alpha/2, 3 alpha/4, then alpha. Compare with
+  # the shipped config's own seed-0 run on 0.6.1 (benchmarks/results/speed_halfcheetah/0.6.1).
+  adam_dae_warmup3:
+    algo: regmpc_adam
+    settings: {reg_weight_warmup: 3}
     tasks: [HalfCheetah-v5]
     seeds: [0, 1, 2]
