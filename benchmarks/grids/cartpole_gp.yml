@@ -2,10 +2,9 @@
 # expectation of the next state) planned with CEM at the shipped Cartpole settings (400/40 x 5, horizon
 # 25), no regulariser, against the agents of pets_tasks.yml. model_epochs counts the Adam steps on the
 # GP's marginal likelihood (100 here, at learning rate 0.1, to bound the fit time; not tuned), and
-# max_points bounds each fit to 300 transitions. Cost, measured on a loaded 2-core AMD EPYC at one thread:
-# a 25-step rollout of 400 candidates on 300 points 0.29 s (1000 points: about 5x), so CEM's 5 iterations
-# take about 1.5 s an environment step and a 10 000-step run about 4 hours; a fit of 100 likelihood steps
-# on 300 points about 20 s. Not run yet.
+# max_points bounds each fit to 300 transitions. Cost, measured 2026-12-21 on the 2-core AMD EPYC at one
+# thread beside another run: 27 minutes a run (planning 1488 s, about 0.15 s an environment step; 50 fits
+# 98 s in float32, about 1.5x that since fits are float64).
 #
 #   regmpc bench run benchmarks/grids/cartpole_gp.yml --out benchmarks/results/cartpole_gp
 seeds: [0, 1, 2]

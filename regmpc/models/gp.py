@@ -27,7 +27,8 @@ MAX_GP_POINTS = 20_000  # an exact GP's fit is cubic in the points: 20 000 is ab
 
 class GaussianProcessDynamics(Dynamics):
     """GP-E: independent exact GPs (RBF kernel with a lengthscale per input, ARD) of ``next_obs - obs``
-    (and the reward when ``learn_reward``), inputs and targets standardised; the planner sees the mean.
+    (and the reward when ``learn_reward``), inputs and targets standardised, fitted in float64; the planner sees
+    the mean, in float32.
 
     The cost is bounded by ``max_points``: a fit keeps at most that many transitions, drawn uniformly
     from all data so far (all of them while there are fewer), so a fit is at most O(max_points^3) per
@@ -182,13 +183,16 @@ class GaussianProcessDynamics(Dynamics):
         x, y = self.input_normalizer.normalize(inputs).float(), self.target_normalizer.normalize(targets).float()
         train_rows, val_rows = split_validation(len(x), val_fraction, None)
         kept = train_rows[torch.randperm(len(train_rows))[: self.max_points]]
-        x_train, y_train = x[kept], y[kept].T.contiguous()  # (M, D), (out, M)
+        # Float64: with near-noiseless outputs (a Cartpole state change) the kernel matrix is ill-conditioned and a
+        # float32 Cholesky fails or its solve is far off; at max_points this size the cost is small.
+        x_train, y_train = x[kept].double(), y[kept].T.contiguous().double()  # (M, D), (out, M)
 
         batch = torch.Size([self.out_dim])
         likelihood = gpytorch.likelihoods.GaussianLikelihood(
             batch_shape=batch, noise_constraint=gpytorch.constraints.GreaterThan(self.min_noise)
         )
-        model = _independent_gps(gpytorch, x_train.expand(self.out_dim, -1, -1), y_train, likelihood, x.shape[-1])
+        model = _independent_gps(gpytorch, x_train.expand(self.out_dim, -1, -1), y_train, likelihood, x.shape[-1]).double()
+        likelihood.double()
         model.train(), likelihood.train()
         optimizer = torch.optim.Adam(model.parameters(), lr=learning_rate)
         objective = gpytorch.mlls.ExactMarginalLogLikelihood(likelihood, model)

@@ -1,5 +1,7 @@
 """dynamics="gp" (GP-E): fits a known function, plans with every planner with and without the DAE, saves and loads."""
 
+import pathlib
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -36,6 +38,19 @@ def test_the_gp_learns_a_known_function_from_a_bounded_set_of_points():
     next_obs, reward = step(obs[:4], actions)
     next_obs.sum().backward()  # gradient-based planners differentiate through the mean
     assert reward is None and actions.grad is not None and actions.grad.abs().sum() > 0
+
+
+@pytest.mark.parametrize("seed", [2, 3])
+def test_near_noiseless_changes_fit_without_a_failed_cholesky_or_a_wild_solve(seed):
+    """Cartpole swing-up's first 400 transitions (a random and a planned episode of the GP-E run at seed 2):
+    its nearly noiseless state changes drive the likelihood's noise to its floor, past what float32 holds.
+    In float32 the points kept at seed 3 failed GPyTorch's Cholesky (NotPSDError); at seed 2 the fit's
+    held-out error was 1e6."""
+    saved = np.load(pathlib.Path(__file__).parent.parent / "data" / "cartpole_swingup_gp_transitions.npz")
+    obs, action, next_obs = (torch.as_tensor(saved[name]).float() for name in ("obs", "act", "next_obs"))
+    torch.manual_seed(seed)
+    metrics = GaussianProcessDynamics(obs.shape[1], action.shape[1], max_points=300).fit(obs, action, next_obs, epochs=100)
+    assert metrics["val_mse"] < 0.5, metrics
 
 
 def test_gp_e_plans_on_the_expectation_only_and_bounds_its_points():

@@ -49,3 +49,5 @@ agents:
       model_epochs: 200
       reg_weight: 1.0
       regularizer_kwargs: {noise_std: 0.2}
+    # Seed 0's episodes 8-10: 1442 (the shipped CEM + DAE: 250); seeds 1-2 say whether it holds.
+    seeds: [0, 1, 2]
