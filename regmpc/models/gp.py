@@ -184,7 +184,7 @@ class GaussianProcessDynamics(Dynamics):
         train_rows, val_rows = split_validation(len(x), val_fraction, None)
         kept = train_rows[torch.randperm(len(train_rows))[: self.max_points]]
         # Float64: with near-noiseless outputs (a Cartpole state change) the kernel matrix is ill-conditioned and a
-        # float32 Cholesky fails or its solve is far off; at max_points this size the cost is small.
+        # float32 Cholesky fails or its solve is far off. At the sizes max_points allows a fit costs about 1.5x float32.
         x_train, y_train = x[kept].double(), y[kept].T.contiguous().double()  # (M, D), (out, M)
 
         batch = torch.Size([self.out_dim])
