@@ -37,16 +37,20 @@ CLAIMS = {
 CELL = r"-?\d+ \[-?\d+, -?\d+\]"
 
 
+def table_rows(markdown: str, columns: int) -> list[list[str]]:
+    """The cells of a report's table rows with ``columns`` cells whose third (the seeds) is a number."""
+    rows = ([part.strip() for part in row.split("|")[1:-1]] for row in markdown.splitlines())
+    return [parts for parts in rows if len(parts) == columns and parts[2].isdigit()]
+
+
 @pytest.fixture(scope="module")
 def regenerated(tmp_path_factory):
     """(task, agent) -> (eps 1-10, eps 8-10, final) cells of every claim's report, made anew."""
     cells = {}
     for name, (folders, agents, tasks) in CLAIMS.items():
         markdown = report(folders, tmp_path_factory.mktemp(name), agents=agents, tasks=tasks).read_text()
-        for row in markdown.splitlines():
-            parts = [part.strip() for part in row.split("|")[1:-1]]
-            if len(parts) == 8 and parts[2].isdigit():
-                cells[(parts[0], parts[1])] = tuple(re.sub(r" \(replayed draws.*\)", "", part) for part in parts[4:7])
+        for parts in table_rows(markdown, 8):
+            cells[(parts[0], parts[1])] = tuple(re.sub(r" \(replayed draws.*\)", "", part) for part in parts[4:7])
     return cells
 
 
@@ -88,11 +92,7 @@ def test_the_front_page_results_are_the_regenerated_episodes_8_to_10(regenerated
 def test_the_50k_rows_of_both_pages_are_the_regenerated_later_episodes(tmp_path):
     folders = [RESULTS / "halfcheetah_50k", RESULTS / "halfcheetah_50k_regmpc"]
     markdown = report(folders, tmp_path, tasks=["HalfCheetah-v5"]).read_text()
-    later = [
-        parts
-        for parts in ([part.strip() for part in row.split("|")[1:-1]] for row in markdown.splitlines())
-        if len(parts) == 7 and parts[2].isdigit()
-    ]
+    later = table_rows(markdown, 7)
     assert {parts[1] for parts in later} >= {"adam_dae", "sac", "td3"}
     page, readme = (ROOT / "BENCHMARKS.md").read_text(), (ROOT / "README.md").read_text()
     for _, agent, seeds, episodes, last_20, early, late in later:
