@@ -313,12 +313,33 @@ def test_a_report_of_named_agents_draws_and_tabulates_only_them(campaign, tmp_pa
 def test_a_report_regenerated_from_the_same_runs_prints_the_same_intervals():
     import numpy as np
 
-    from regmpc.bench.report import curve_band, interval
+    from regmpc.bench.intervals import curve_band, interval
 
     scores = np.array([3519.0, 5098.0, 3637.0])
     assert interval(scores) == interval(scores)
     returns = np.array([[1.0, 2.0, 3.0], [2.0, 5.0, 1.0], [0.0, 1.0, 4.0]])
     np.testing.assert_array_equal(curve_band(returns)[1], curve_band(returns)[1])
+
+
+def test_a_curve_window_draws_the_mean_of_the_last_episodes_each_episode_reached():
+    import numpy as np
+
+    from regmpc.bench.intervals import trailing_mean
+
+    returns = np.array([[1.0, 2.0, 3.0, 4.0, 5.0], [10.0, 0.0, 10.0, 0.0, 10.0]])
+    np.testing.assert_allclose(trailing_mean(returns, 2), [[1.0, 1.5, 2.5, 3.5, 4.5], [10.0, 5.0, 5.0, 5.0, 5.0]])
+    np.testing.assert_allclose(trailing_mean(returns, 20), np.cumsum(returns, 1) / np.arange(1, 6))  # longer than the runs
+    np.testing.assert_array_equal(trailing_mean(returns, 1), returns)
+    with pytest.raises(ValueError, match="at least 1; got 0"):
+        trailing_mean(returns, 0)
+
+
+def test_the_report_draws_windowed_curves_and_refuses_a_window_below_one(campaign, tmp_path, capsys):
+    out = tmp_path / "fig6"
+    assert main(["bench", "report", str(campaign), "--curve-window", "2", "-o", str(out)]) == 0
+    assert (out / "curves.png").stat().st_size > 10_000
+    assert main(["bench", "report", str(campaign), "--curve-window", "0", "-o", str(out)]) == 2
+    assert "--curve-window is a number of episodes, at least 1; got 0." in capsys.readouterr().err
 
 
 def test_the_report_tabulates_the_later_episodes_of_long_runs():

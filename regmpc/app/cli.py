@@ -181,6 +181,13 @@ def add_bench(commands: Any) -> None:
     summary.add_argument("campaigns", nargs="+", help="campaign folders of `bench run` (several: their runs pooled)")
     summary.add_argument("-o", "--output", help="folder for report.md and curves.png (default: the first campaign's)")
     summary.add_argument("--curve-episodes", type=int, help="draw only the first episodes of each curve")
+    summary.add_argument(
+        "--curve-window",
+        type=int,
+        default=1,
+        metavar="N",
+        help="draw each episode's mean over the last N episodes (20: the paper's Fig. 6); default 1, each episode",
+    )
     summary.add_argument("--agents", nargs="+", metavar="NAME", help="report only these agents (one claim's comparison)")
     summary.add_argument("--tasks", nargs="+", metavar="ENV_ID", help="report only these tasks")
     bench.set_defaults(run=command_bench)

@@ -160,7 +160,7 @@ def command_bench(args: argparse.Namespace) -> None:
     if args.stage == "report":
         from regmpc.bench.report import report
 
-        report(args.campaigns, args.output, args.curve_episodes, args.agents, args.tasks)
+        report(args.campaigns, args.output, args.curve_episodes, args.agents, args.tasks, args.curve_window)
         return
     from regmpc.bench.run import run_campaign
 

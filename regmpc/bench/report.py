@@ -11,22 +11,19 @@ planning draws at every step) are marked in their row.
 
 from __future__ import annotations
 
-import contextlib
 import pathlib
 import re
-import warnings
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 from regmpc.bench.files import read_json_file, read_result
 from regmpc.bench.grid import RunSpec, changed_fields, configuration, load_grid
+from regmpc.bench.intervals import cell, curve_band, interval, trailing_mean
 from regmpc.bench.run import RESULT
 from regmpc.common.archive import SavedFileError, atomic_destination
 
-BOOTSTRAP_REPS = 2000
-BOOTSTRAP_SEED = 0  # the resampling's own stream: a report regenerated from the same runs prints the same intervals
 EARLIER = " (earlier settings)"
 REPLAYED_UP_TO = (0, 5, 0)  # the last regmpc whose deterministic predict replayed the seed's draws at every step
 
@@ -125,7 +122,7 @@ def velocity_table(groups: dict[tuple[str, str], list[dict[str, Any]]]) -> list[
         velocities = [run.get("forward_velocity") for run in runs]
         if all(velocity is not None and len(velocity) >= 10 for velocity in velocities):
             late = np.array([np.mean(velocity[7:10]) for velocity in velocities])  # type: ignore[index]
-            rows.append(f"| {task} | {agent} | {len(runs)} | {_cell(interval(late), 2)} |")
+            rows.append(f"| {task} | {agent} | {len(runs)} | {cell(interval(late), 2)} |")
     if not rows:
         return []
     return [
@@ -148,7 +145,7 @@ def later_table(groups: dict[tuple[str, str], list[dict[str, Any]]]) -> list[str
     of each window in ``LATER_WINDOWS`` the runs reached; none without such groups."""
 
     def window(runs: list[dict[str, Any]], first: int, last: int) -> str:
-        return _cell(interval(np.array([np.mean(run["train"][first - 1 : last]) for run in runs])))
+        return cell(interval(np.array([np.mean(run["train"][first - 1 : last]) for run in runs])))
 
     rows = []
     for (task, agent), runs in sorted(groups.items()):
@@ -197,53 +194,6 @@ def split_earlier(groups: dict[tuple[str, str], list[dict[str, Any]]]) -> dict[t
     return split
 
 
-@contextlib.contextmanager
-def _quiet_bootstrap() -> Iterator[None]:
-    """rliable hands its RandomState to arch, which calls that way of seeding deprecated (a FutureWarning per call)."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", FutureWarning)
-        yield
-
-
-def interval(scores: np.ndarray) -> tuple[float, float, float]:
-    """IQM of ``scores`` (one per seed) and its 95% stratified-bootstrap interval (rliable)."""
-    from rliable import library, metrics
-
-    if len(scores) == 1:  # one seed: no spread to resample
-        return float(scores[0]), float("nan"), float("nan")
-    with _quiet_bootstrap():
-        point, bands = library.get_interval_estimates(
-            {"run": scores.reshape(-1, 1)},
-            lambda x: np.array([metrics.aggregate_iqm(x)]),
-            reps=BOOTSTRAP_REPS,
-            random_state=np.random.RandomState(BOOTSTRAP_SEED),
-        )
-    return float(point["run"][0]), float(bands["run"][0, 0]), float(bands["run"][1, 0])
-
-
-def curve_band(returns: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Mean over seeds per episode of ``returns`` (seeds, episodes) and its 95% bootstrap band (rliable)."""
-    from rliable import library, metrics
-
-    mean = returns.mean(0)
-    if len(returns) == 1:
-        return mean, mean, mean
-
-    def per_episode(x: np.ndarray) -> np.ndarray:
-        return np.array([metrics.aggregate_mean(x[:, :, episode]) for episode in range(x.shape[-1])])
-
-    with _quiet_bootstrap():
-        _, bands = library.get_interval_estimates(
-            {"run": returns[:, None, :]}, per_episode, reps=BOOTSTRAP_REPS, random_state=np.random.RandomState(BOOTSTRAP_SEED)
-        )
-    return mean, bands["run"][0], bands["run"][1]
-
-
-def _cell(value: tuple[float, float, float], decimals: int = 0) -> str:
-    point, low, high = value
-    return f"{point:.{decimals}f}" if np.isnan(low) else f"{point:.{decimals}f} [{low:.{decimals}f}, {high:.{decimals}f}]"
-
-
 def same_runs_elsewhere(
     missing: Sequence[RunSpec], groups: dict[tuple[str, str], list[dict[str, Any]]]
 ) -> list[tuple[RunSpec, dict[str, Any]]]:
@@ -267,6 +217,7 @@ def report(
     curves_episodes: int | None = None,
     agents: Sequence[str] | None = None,
     tasks: Sequence[str] | None = None,
+    curve_window: int = 1,
 ) -> pathlib.Path:
     """Write ``report.md`` and ``curves.png`` of the runs of one or more campaign folders (agents of
     the same name on the same task pooled; runs of an earlier config apart, see :func:`read_runs`)
@@ -274,12 +225,16 @@ def report(
 
     :param agents: report only these agents (a claim's comparison: a figure a reader can tell apart).
     :param tasks: report only these tasks.
+    :param curve_window: draw each episode's mean over it and the episodes before it, this many in all
+        (20: the paper's Fig. 6, "the average return over the last 20 episodes"); 1 draws each episode.
 
-    :raises ValueError: rliable (the zoo extra) is not installed, or a folder is not there."""
+    :raises ValueError: rliable (the zoo extra) is not installed, a folder is not there, or ``curve_window`` is below 1."""
     from regmpc.common.extras import require_extra
     from regmpc.common.figures import new_figure, save_figure
 
     require_extra("rliable", "zoo", "regmpc bench report")
+    if curve_window < 1:
+        raise ValueError(f"--curve-window is a number of episodes, at least 1; got {curve_window}.")
 
     folders = [pathlib.Path(folder) for folder in campaigns]
     for folder in folders:
@@ -351,20 +306,22 @@ def report(
             late = np.array([np.mean(run["train"][7:10]) if len(run["train"]) >= 10 else np.nan for run in runs])
             final = np.array([np.mean(run["eval"]) for run in runs])
             minutes = np.mean([run["timing"]["total_s"] for run in runs]) / 60
-            late_cell = _cell(interval(late)) if np.isfinite(late).all() else "-"
+            late_cell = cell(interval(late)) if np.isfinite(late).all() else "-"
             replayed = sum(run["replayed_draws"] for run in runs)
             replayed_note = f" (replayed draws: {replayed} of {len(runs)})" if replayed else ""
             lines.append(
-                f"| {task} | {agent} | {len(runs)} | {episodes} | {_cell(interval(first))} | {late_cell} | "
-                f"{_cell(interval(final))}{replayed_note} | {minutes:.1f} |"
+                f"| {task} | {agent} | {len(runs)} | {episodes} | {cell(interval(first))} | {late_cell} | "
+                f"{cell(interval(final))}{replayed_note} | {minutes:.1f} |"
             )
             any_replayed = any_replayed or bool(replayed)
-            shown = train[:, :curves_episodes] if curves_episodes else train
+            shown = trailing_mean(train, curve_window)
+            shown = shown[:, :curves_episodes] if curves_episodes else shown
             mean, low, high = curve_band(shown)
             x = np.arange(1, shown.shape[1] + 1)
             (line,) = axis.plot(x, mean, label=f"{agent} (n={len(runs)})")
             axis.fill_between(x, low, high, color=line.get_color(), alpha=0.2)
-        axis.set_title(f"{task}\ntraining return: mean over seeds, 95% bootstrap band", fontsize=9)
+        drawn = "training return" if curve_window == 1 else f"mean training return of the last {curve_window} episodes"
+        axis.set_title(f"{task}\n{drawn}: mean over seeds, 95% bootstrap band", fontsize=9)
         axis.set_xlabel("training episode")
         axis.set_ylabel("return")
         axis.legend(fontsize=7)

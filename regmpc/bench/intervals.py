@@ -1,0 +1,75 @@
+"""The statistics of a campaign's report: interquartile means over seeds with stratified-bootstrap
+intervals and the per-episode bands of learning curves (rliable), and how a cell prints them."""
+
+from __future__ import annotations
+
+import contextlib
+import warnings
+from collections.abc import Iterator
+
+import numpy as np
+
+BOOTSTRAP_REPS = 2000
+BOOTSTRAP_SEED = 0  # the resampling's own stream: a report regenerated from the same runs prints the same intervals
+
+
+@contextlib.contextmanager
+def _quiet_bootstrap() -> Iterator[None]:
+    """rliable hands its RandomState to arch, which calls that way of seeding deprecated (a FutureWarning per call)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", FutureWarning)
+        yield
+
+
+def interval(scores: np.ndarray) -> tuple[float, float, float]:
+    """IQM of ``scores`` (one per seed) and its 95% stratified-bootstrap interval (rliable)."""
+    from rliable import library, metrics
+
+    if len(scores) == 1:  # one seed: no spread to resample
+        return float(scores[0]), float("nan"), float("nan")
+    with _quiet_bootstrap():
+        point, bands = library.get_interval_estimates(
+            {"run": scores.reshape(-1, 1)},
+            lambda x: np.array([metrics.aggregate_iqm(x)]),
+            reps=BOOTSTRAP_REPS,
+            random_state=np.random.RandomState(BOOTSTRAP_SEED),
+        )
+    return float(point["run"][0]), float(bands["run"][0, 0]), float(bands["run"][1, 0])
+
+
+def curve_band(returns: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mean over seeds per episode of ``returns`` (seeds, episodes) and its 95% bootstrap band (rliable)."""
+    from rliable import library, metrics
+
+    mean = returns.mean(0)
+    if len(returns) == 1:
+        return mean, mean, mean
+
+    def per_episode(x: np.ndarray) -> np.ndarray:
+        return np.array([metrics.aggregate_mean(x[:, :, episode]) for episode in range(x.shape[-1])])
+
+    with _quiet_bootstrap():
+        _, bands = library.get_interval_estimates(
+            {"run": returns[:, None, :]}, per_episode, reps=BOOTSTRAP_REPS, random_state=np.random.RandomState(BOOTSTRAP_SEED)
+        )
+    return mean, bands["run"][0], bands["run"][1]
+
+
+def trailing_mean(returns: np.ndarray, window: int) -> np.ndarray:
+    """Each episode's mean over it and the ``window - 1`` before it (fewer at the start), per seed of
+    ``returns`` (seeds, episodes) -> (seeds, episodes): the paper's Fig. 6 plots the last 20 episodes' mean.
+
+    :raises ValueError: ``window`` is below 1."""
+    if window < 1:
+        raise ValueError(f"A curve's window is a number of episodes, at least 1; got {window}.")
+    sums = np.cumsum(returns, axis=1)
+    earlier = np.zeros_like(sums)
+    earlier[:, window:] = sums[:, :-window]
+    counts = np.minimum(np.arange(1, returns.shape[1] + 1), window)
+    return (sums - earlier) / counts
+
+
+def cell(value: tuple[float, float, float], decimals: int = 0) -> str:
+    """``(point, low, high)`` as a table cell: ``"12 [10, 14]"``, the point alone without an interval."""
+    point, low, high = value
+    return f"{point:.{decimals}f}" if np.isnan(low) else f"{point:.{decimals}f} [{low:.{decimals}f}, {high:.{decimals}f}]"
