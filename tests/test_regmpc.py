@@ -108,7 +108,7 @@ def test_shifted_plan_is_the_previous_plan_minus_its_first_step():
     policy = agent.policy
     obs = torch.zeros(1, 3)
     plan, _ = policy.plan(obs, torch.zeros(1, 8, 1))
-    policy.plan = lambda o, initial, elites=None, history=None: (
+    policy.plan = lambda o, initial, elites=None, history=None, exploring=False: (
         plan,
         {"imagined_return": torch.zeros(1), "plan_seconds": 0.0},
     )  # type: ignore

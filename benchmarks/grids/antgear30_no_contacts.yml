@@ -53,3 +53,20 @@ agents:
       noise_type: normal
       noise_std: 0.3
     seeds: [0]
+  # Noise around a standing plan gave data around standing. Optimism instead (issue 47 item 2): every
+  # training plan's objective gains exploration_bonus times its particles' spread (the variance across the 5
+  # members' particles of each predicted state, in units of the data's spread, averaged over the entries and
+  # summed over the horizon), which grows where the members disagree: plans into what the model does not know,
+  # where the DAE alone keeps them in the standing data. 1.0 beside the 35 or so a standing plan imagines
+  # over the horizon; each episode's mean plan_spread is in episode_history.json, to size the next try.
+  adam_dae_ens5_epochs300_restarts0.2_bonus1:
+    algo: regmpc_adam
+    settings:
+      dynamics_kwargs: {ensemble_size: 5}
+      n_particles: 5
+      propagation: ts_inf
+      model_epochs: 300
+      regularizer_epochs: 1000
+      planner_kwargs: {iterations: 10, learning_rate: 0.075, restart_scale: 0.2}
+      exploration_bonus: 1.0
+    seeds: [0]

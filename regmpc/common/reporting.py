@@ -27,7 +27,9 @@ def episode_row(log: dict[str, list[float]], horizon: int, timesteps: int, episo
     followed (over the steps with H real steps after them).
 
     :param log: the episode's per-step ``rewards``, and for planned steps ``imagined_return`` and
-        ``plan_seconds`` (planning starts mid-episode after the first fit: they align with the end).
+        ``plan_seconds`` (planning starts mid-episode after the first fit: they align with the end), and
+        where known ``planning_gain`` and ``plan_spread`` (the executed plan's particles' spread, see
+        ``exploration_bonus``).
     """
     row = {
         "timesteps": float(timesteps),
@@ -39,9 +41,10 @@ def episode_row(log: dict[str, list[float]], horizon: int, timesteps: int, episo
     }
     if log["imagined_return"]:
         row["plan_ms"] = 1000.0 * float(np.mean(log["plan_seconds"]))
-        gains = np.asarray(log.get("planning_gain", []), dtype=float)
-        if np.isfinite(gains).any():
-            row["planning_gain"] = float(np.nanmean(np.where(np.isfinite(gains), gains, np.nan)))
+        for key in ("planning_gain", "plan_spread"):  # NaN on the steps that had none
+            values = np.asarray(log.get(key, []), dtype=float)
+            if np.isfinite(values).any():
+                row[key] = float(np.nanmean(np.where(np.isfinite(values), values, np.nan)))
         rewards = np.asarray(log["rewards"])[-len(log["imagined_return"]) :]
         if len(rewards) >= horizon:
             real = np.convolve(rewards, np.ones(horizon), mode="valid")

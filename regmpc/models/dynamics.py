@@ -107,6 +107,12 @@ class ProbabilisticDynamics(Dynamics):
             matmul_dtype=matmul_dtype,
         )
 
+    @property
+    def observation_std(self) -> torch.Tensor:
+        """(O,) each observation entry's spread in the fitted data (1 for a constant one): the unit in which
+        planning measures how far the particles of a plan spread (``exploration_bonus``)."""
+        return self.input_normalizer.divisor[: self.obs_dim]
+
     def normalized_outputs(self, inputs: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """(E, N, O + A) raw inputs -> normalised-target mean and bounded log-variance, each (E, N, out)."""
         out = self.net(self.input_normalizer.normalize(inputs))

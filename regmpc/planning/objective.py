@@ -76,7 +76,8 @@ class TrajectoryObjective:
         """:param actions: (B, N, H, A) scaled action sequences, N candidates per start state.
 
         :return: returns (B, N) and info with ``observations`` (B, N, H + 1, O), ``rewards``
-            (B, N, H; zero after imagined termination) and ``penalty`` (B, N) or None.
+            (B, N, H; zero after imagined termination), ``penalty`` (B, N) or None, and ``alive`` (B, N, H),
+            1 where no earlier step terminated (None without a termination function).
         """
         n_problems, n_candidates, horizon, _ = actions.shape
         if n_problems != self.start_obs.shape[0]:
@@ -130,6 +131,7 @@ class TrajectoryObjective:
             "observations": obs_seq.reshape(n_problems, n_candidates, horizon + 1, -1),
             "rewards": reward_seq.reshape(n_problems, n_candidates, horizon),
             "penalty": None if penalty is None else penalty.reshape(n_problems, n_candidates),
+            "alive": None if alive_before is None else alive_before.reshape(n_problems, n_candidates, horizon),
         }
         return returns.reshape(n_problems, n_candidates), info
 
@@ -168,10 +170,25 @@ class ParticleObjective:
 
     Wraps an objective whose step function treats each run of ``n_particles`` consecutive rows as
     the particles of one candidate; returns, rewards, observations and penalties are averaged.
+
+    :param spread_bonus: adds ``spread_bonus`` times the particles' spread to every return: the sum over
+        the horizon's predicted states of their variance across a candidate's particles, averaged over
+        the observation's entries, each in units of ``spread_scale`` (O,) (None: the observation's own
+        units), each state weighted by the share of particles that have not terminated before it. Under
+        TS-inf or TS-1 an ensemble's particles spread where its members disagree, so the bonus rewards
+        plans into what the model does not know (optimism, for exploration); the reported rewards are
+        the model's alone, the spread (B, N) is info's ``spread``.
     """
 
-    def __init__(self, inner: TrajectoryObjective, n_particles: int) -> None:
+    def __init__(
+        self,
+        inner: TrajectoryObjective,
+        n_particles: int,
+        spread_bonus: float = 0.0,
+        spread_scale: torch.Tensor | None = None,
+    ) -> None:
         self.inner, self.n_particles = inner, n_particles
+        self.spread_bonus, self.spread_scale = spread_bonus, spread_scale
 
     @property
     def compiles_recorded_calls(self) -> bool:
@@ -181,10 +198,23 @@ class ParticleObjective:
         n_problems, n_candidates = actions.shape[:2]
         returns, info = self.inner(actions.repeat_interleave(self.n_particles, dim=1))
 
+        def by_particle(value: torch.Tensor) -> torch.Tensor:
+            return value.reshape(n_problems, n_candidates, self.n_particles, *value.shape[2:])
+
         def average(value: torch.Tensor | None) -> torch.Tensor | None:
-            if value is None:
-                return None
-            return value.reshape(n_problems, n_candidates, self.n_particles, *value.shape[2:]).mean(2)
+            return None if value is None else by_particle(value).mean(2)
 
         averaged = {key: average(value) for key, value in info.items()}
-        return average(returns), averaged  # type: ignore[return-value]
+        mean_returns = by_particle(returns).mean(2)
+        if self.spread_bonus:
+            states = by_particle(info["observations"])[:, :, :, 1:]  # (B, N, P, H, O): the predicted ones
+            if self.spread_scale is not None:
+                states = states / self.spread_scale
+            spread = states.var(dim=2, unbiased=False).mean(-1)  # (B, N, H)
+            alive = averaged.get("alive")
+            if alive is not None:  # a state counts for the share of particles still alive there
+                spread = spread * alive
+            spread = spread.sum(-1)
+            mean_returns = mean_returns + self.spread_bonus * spread
+            averaged["spread"] = spread
+        return mean_returns, averaged

@@ -61,6 +61,7 @@ class MPCSettings:
     planning_dtype: str = "auto"
     fit_dtype: str = "auto"
     planning_compile: bool = False
+    exploration_bonus: float = 0.0
     reward_fn: RewardFn | None = field(default=None, compare=False)
     termination_fn: TerminationFn | None = field(default=None, compare=False)
 
@@ -68,6 +69,13 @@ class MPCSettings:
         check_integer("horizon", self.horizon)
         check_integer("n_particles", self.n_particles)
         check_number("reg_weight", self.reg_weight, low=0)
+        check_number("exploration_bonus", self.exploration_bonus, low=0)
+        if self.exploration_bonus and (self.n_particles < 2 or self.propagation == "expectation"):
+            raise ValueError(
+                f"exploration_bonus rewards the spread of a candidate's particles, which needs n_particles >= 2 and "
+                f"propagation 'ts_inf' or 'ts1' (got n_particles={self.n_particles}, propagation={self.propagation!r}); "
+                "use an ensemble, e.g. dynamics_kwargs={'ensemble_size': 5}, n_particles=5, propagation='ts_inf'."
+            )
         for name in ("planner", "regularizer", "dynamics", "propagation"):
             if not isinstance(getattr(self, name), str):
                 raise ValueError(f"{name} must be a name (a string), got {getattr(self, name)!r:.100}.")
@@ -85,7 +93,7 @@ class MPCSettings:
 
 
 # The settings a built policy reads at every planning step: changing them on a built agent takes effect.
-LIVE_SETTINGS = ("reg_weight", "n_particles", "propagation")
+LIVE_SETTINGS = ("reg_weight", "n_particles", "propagation", "exploration_bonus")
 
 Result = TypeVar("Result")
 _ONE_AT_A_TIME = threading.RLock()
@@ -203,12 +211,14 @@ class MPCPolicy(BasePolicy):
         history: History | None = None,
         reg_weight: float | None = None,
         regularizer: WindowRegularizer | None = _OWN,
+        exploring: bool = False,
     ) -> Objective:
         """The regularised objective over scaled action sequences from ``start_obs`` (B, O).
 
         :param history: the recent past a model with memory is warmed up on (None: a fresh start).
         :param reg_weight: the penalty weight (default: the policy's ``reg_weight``).
         :param regularizer: another regulariser, or None for no penalty (default: the policy's).
+        :param exploring: add the ``exploration_bonus`` (a training plan's; evaluations plan without it).
         """
         settings = self.settings
         if history is None:
@@ -227,7 +237,10 @@ class MPCPolicy(BasePolicy):
             self.env_action,
             compile=settings.planning_compile,
         )
-        return ParticleObjective(objective, settings.n_particles) if settings.n_particles > 1 else objective
+        if settings.n_particles == 1:
+            return objective
+        bonus = settings.exploration_bonus if exploring else 0.0
+        return ParticleObjective(objective, settings.n_particles, bonus, getattr(self.dynamics, "observation_std", None))
 
     @one_at_a_time
     @flush_denormals()
@@ -240,6 +253,7 @@ class MPCPolicy(BasePolicy):
         reg_weight: float | None = None,
         regularizer: WindowRegularizer | None = _OWN,
         planner: Planner | None = None,
+        exploring: bool = False,
     ) -> tuple[torch.Tensor, dict[str, Any]]:
         """Optimise plans for a batch of observations.
 
@@ -249,14 +263,15 @@ class MPCPolicy(BasePolicy):
         :param history: the recent past a model with memory is warmed up on (else ignored).
         :param reg_weight, regularizer: as in :meth:`objective`; ``planner``: another planner
             (default: the policy's). None of them changes the policy.
+        :param exploring: as in :meth:`objective`.
         :return: plans (B, H, A) and info: ``imagined_rewards`` (B, H) and ``imagined_return`` (B,)
             of the plan without penalty, ``penalty`` (B,) or None, ``trajectory`` (B, H + 1, O),
             ``failed`` (B,), ``plan_seconds``, the planner's ``iteration_best`` (iterations, B) with
             ``planning_gain`` (B,), its last minus its first (the objective the iterations added),
-            and, for iCEM, ``elites``.
+            for iCEM ``elites``, and with an exploration bonus the plan's particles' ``spread`` (B,).
         """
         started = time.perf_counter()
-        objective = self.objective(obs, history, reg_weight, regularizer)
+        objective = self.objective(obs, history, reg_weight, regularizer, exploring)
         low, high = -torch.ones(self.act_dim, device=obs.device), torch.ones(self.act_dim, device=obs.device)
         plan, info = (planner or self.planner).plan(objective, initial_plan, low, high, previous_elites, self.generator)
         best = info.get("iteration_best")
@@ -271,6 +286,8 @@ class MPCPolicy(BasePolicy):
             plan_seconds=time.perf_counter() - started,
             trajectory=evaluation["observations"][:, 0],
         )
+        if "spread" in evaluation:  # planned with an exploration bonus
+            info["spread"] = evaluation["spread"][:, 0]
         return plan, info
 
     @one_at_a_time
@@ -289,7 +306,8 @@ class MPCPolicy(BasePolicy):
         give the same action, as for any SB3 agent, while successive steps of an episode see fresh
         draws (one set of draws replayed at every step cost a Reacher agent much of its return:
         see :func:`observation_seed`);
-        ``deterministic=False`` continues one reproducible stream. (Exploration noise is the agent's
+        ``deterministic=False`` continues one reproducible stream and plans with the ``exploration_bonus``
+        (training's plans; ``deterministic=True``, an evaluation's, without it). (Exploration noise is the agent's
         ``action_noise``, added during training as SB3 does.) Calls from several threads plan one at
         a time (see :func:`one_at_a_time`), so they give the actions the same calls made in turn do.
 
@@ -305,7 +323,9 @@ class MPCPolicy(BasePolicy):
         if deterministic and self.generator is not None:
             self.generator.manual_seed(observation_seed(self.planning_seed, obs_tensor))  # type: ignore[arg-type]
         with torch.no_grad():
-            plan, info = self.plan(obs_tensor, inputs.initial_plans, inputs.previous_elites, inputs.history)
+            plan, info = self.plan(
+                obs_tensor, inputs.initial_plans, inputs.previous_elites, inputs.history, exploring=not deterministic
+            )
         self.last_plan_info = info
         scaled_actions = plan[:, 0].cpu().numpy()
         actions = self.unscale_action(scaled_actions).reshape((-1, *self.action_space.shape))  # type: ignore[misc]
@@ -318,7 +338,7 @@ class MPCPolicy(BasePolicy):
     def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> torch.Tensor:
         assert isinstance(observation, torch.Tensor), "MPCPolicy supports Box observations only"
         initial = torch.zeros((observation.shape[0], self.settings.horizon, self.act_dim), device=self.device)
-        plan, _ = self.plan(observation.float().reshape(-1, self.obs_dim), initial)
+        plan, _ = self.plan(observation.float().reshape(-1, self.obs_dim), initial, exploring=not deterministic)
         return plan[:, 0]
 
     # ----------------------------------------------------------------------------- learning

@@ -74,6 +74,11 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, TrainingSteps, 
     :param n_particles: particles per candidate for an ensemble (PETS: 20).
     :param propagation: "expectation" (the members' mean; a single model's mean), "ts_inf" (each
         particle keeps one member for the whole horizon) or "ts1" (members reshuffled every step).
+    :param exploration_bonus: optimism for training plans (``predict(deterministic=False)``; evaluations plan
+        without it): each plan's objective gains this times its particles' spread, the variance across a
+        candidate's particles of each predicted state in units of the data's spread, averaged over entries and
+        summed over the horizon, which grows where an ensemble's members disagree. Needs ``n_particles >= 2`` and
+        "ts_inf" or "ts1". 0 (the default, the paper): none.
     :param planning_dtype: what the planning rollouts' networks compute in: "auto" (bfloat16 on a CPU
         with AMX or AVX512-BF16 and on a CUDA device with bfloat16, else float32), "float32" or
         "bfloat16". Only the hidden layers change: states, rewards, penalties and the planner's
@@ -133,6 +138,7 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, TrainingSteps, 
         dynamics_kwargs: dict[str, Any] | None = None,
         n_particles: int = 1,
         propagation: str = "expectation",
+        exploration_bonus: float = 0.0,
         planning_dtype: str = "auto",
         fit_dtype: str = "auto",
         planning_compile: bool = False,
@@ -179,6 +185,7 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, TrainingSteps, 
             planning_dtype,
             fit_dtype,
             planning_compile,
+            exploration_bonus,
         )
         check_training_settings(
             learning_rate,
@@ -231,7 +238,7 @@ class RegularizedMPC(LiveSettings, AgentArchive, ShippedConfigs, TrainingSteps, 
         self.regularizer, self.reg_weight, self.regularizer_kwargs = regularizer, reg_weight, regularizer_kwargs
         self.dynamics, self.dynamics_kwargs = dynamics, dynamics_kwargs
         self.n_particles, self.propagation, self.planning_dtype = n_particles, propagation, planning_dtype
-        self.fit_dtype, self.planning_compile = fit_dtype, planning_compile
+        self.fit_dtype, self.planning_compile, self.exploration_bonus = fit_dtype, planning_compile, exploration_bonus
         self.model_epochs, self.regularizer_epochs, self.model_val_fraction = (
             model_epochs,
             regularizer_epochs,

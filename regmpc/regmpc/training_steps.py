@@ -37,9 +37,8 @@ class TrainingSteps:
 
     def _ensure_episode_log(self, n_envs: int) -> None:
         if len(self._episode_log) != n_envs:
-            self._episode_log = [
-                {"imagined_return": [], "plan_seconds": [], "planning_gain": [], "rewards": []} for _ in range(n_envs)
-            ]
+            keys = ("imagined_return", "plan_seconds", "planning_gain", "plan_spread", "rewards")
+            self._episode_log = [{key: [] for key in keys} for _ in range(n_envs)]
 
     def _store_transition(
         self,
@@ -76,7 +75,7 @@ class TrainingSteps:
         for key in ("ep_return", "plan_ms", "imagined_return", "real_return_over_horizon"):
             if key in row:
                 self.logger.record(f"rollout/{key}", row[key])
-        for key in [*diagnostics, "planning_gain"]:
+        for key in [*diagnostics, "planning_gain", "plan_spread"]:
             if key in row and not isinstance(row[key], list):  # the per-observation lists stay in episode_history
                 self.logger.record(f"diagnostics/{key}", row[key])
 
@@ -101,6 +100,7 @@ class TrainingSteps:
                 log["imagined_return"].append(float(info["imagined_return"][env_index]))
                 log["plan_seconds"].append(info["plan_seconds"])
                 log["planning_gain"].append(float("nan") if gain is None else float(gain[env_index]))
+                log["plan_spread"].append(float(info["spread"][env_index]) if "spread" in info else float("nan"))
         scaled_actions = self.policy.scale_action(env_actions)
         if action_noise is not None and self.n_model_fits > 0:  # exploration around the plan
             scaled_actions = np.clip(scaled_actions + action_noise(), -1.0, 1.0)
