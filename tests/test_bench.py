@@ -148,6 +148,18 @@ def test_the_report_keeps_runs_of_settings_since_changed_apart(campaign, tmp_pat
     assert "settings the grid no longer gives (3;" in table
 
 
+def test_a_report_of_named_agents_lists_the_new_config_missing_and_the_earlier_rows_runs(campaign, tmp_path):
+    out = tmp_path / "copy"
+    shutil.copytree(campaign, out)
+    (out / "grid.yml").write_text(SMOKE.read_text().replace("batch_size: 32, policy", "batch_size: 16, policy"))
+    claim = tmp_path / "claim"
+    assert main(["bench", "report", str(out), "--agents", "sac", "sac (earlier settings)", "-o", str(claim)]) == 0
+    table = (claim / "report.md").read_text()
+    assert "| Pendulum-v1 | sac (earlier settings) | 1 |" in table and "| Pendulum-v1 | sac |" not in table
+    assert "Missing (1): Pendulum-v1/sac/seed0." in table  # the grid's sac, not run under its settings yet
+    assert "settings the grid no longer gives (1; rows marked 'earlier settings', delete their folders to rerun): " in table
+
+
 def test_a_speed_setting_added_since_keeps_the_runs_one_configuration(campaign, tmp_path):
     out = tmp_path / "copy"
     shutil.copytree(campaign, out)

@@ -16,7 +16,7 @@ HALFCHEETAH = [
 CLAIMS = {
     "halfcheetah_dae": (
         [*HALFCHEETAH, RESULTS / "halfcheetah_cem_ablation"],
-        ["adam_dae", "adam", "cem_dae", "cem"],
+        ["adam_dae", "adam", "cem_dae", "cem", "cem_dae (earlier settings)", "cem (earlier settings)"],
         ["HalfCheetah-v5"],
     ),
     "halfcheetah_model_free": (

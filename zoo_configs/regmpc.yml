@@ -49,17 +49,27 @@ regmpc/Pusher7DoF-v1: &pusher7dof  # 100 episodes of 150 steps
 
 regmpc/Pusher7DoF-v0: *pusher7dof  # PETS's XML, whose object cannot be pushed (the committed v0 results)
 
+# HalfCheetah-v5 plans on what the shipped Adam config plans on (zoo_configs/regmpc_adam.yml): PETS's ensemble
+# of 5 with 5 TS-infinity particles, 15 steps ahead, the shaped planning reward, 200 epochs, alpha 1.0, DAE
+# noise 0.2; the population cut to 200 x 20 elites so a step costs what the paper's 500 x 1 network x 30 steps
+# did. The paper's Table 3 row (500/50 x 5, horizon 30, one network, 100 epochs, alpha 2.0, noise 0.1) learned
+# 250 [32, 608] over episodes 8-10 at seeds 0-2, these settings 1442, 2514 and 1484
+# (benchmarks/grids/halfcheetah_cem_ablation.yml, cem_dae_adam_model; BENCHMARKS.md).
 HalfCheetah-v5:              # 300 episodes of 1000 steps
   n_timesteps: !!float 3e5
   policy: MlpPolicy
   planner: cem
-  horizon: 30
-  planner_kwargs: {population_size: 500, n_elites: 50, iterations: 5}
-  regularizer_kwargs: {noise_std: 0.1}
-  model_epochs: 100
-  reg_weight: 2.0
+  horizon: 15
+  planner_kwargs: {population_size: 200, n_elites: 20, iterations: 5}
+  regularizer_kwargs: {noise_std: 0.2}
+  model_epochs: 200
+  reg_weight: 1.0
+  dynamics_kwargs: {ensemble_size: 5}
+  n_particles: 5
+  propagation: ts_inf
+  reward_fn: HalfCheetah-v5/upright-shaped
 
-regmpc/HalfCheetahDisplacement-v5:  # HalfCheetah-v5's settings; the observation adds the step's displacement, so the reward is exact
+regmpc/HalfCheetahDisplacement-v5:  # the paper's Table 3 HalfCheetah row; the observation adds the step's displacement, so the reward is exact
   n_timesteps: !!float 3e5
   policy: MlpPolicy
   planner: cem

@@ -12,26 +12,62 @@ seeds: [0]
 eval_episodes: 1
 tasks:
   HalfCheetah-v5: {timesteps: 10000}
+# Every agent but cem_dae_adam_model changes one thing of the config CEM + DAE shipped until 0.6.1 (the paper's
+# Table 3 row), written out here (shipped_config: false) since the shipped config became cem_dae_adam_model's.
 agents:
   # Everything but the planner as Adam + DAE has it: if this learns like Adam + DAE, the settings
   # are the cause; if not, the planner is.
   cem_dae_adam_settings:
     algo: regmpc
-    settings: {model_epochs: 200, reg_weight: 1.0, regularizer_kwargs: {noise_std: 0.2}}
+    shipped_config: false
+    settings: &table3
+      planner: cem
+      horizon: 30
+      planner_kwargs: {population_size: 500, n_elites: 50, iterations: 5}
+      regularizer_kwargs: {noise_std: 0.2}
+      model_epochs: 200
+      reg_weight: 1.0
   # The model alone: twice the fitting.
-  cem_dae_epochs200: {algo: regmpc, settings: {model_epochs: 200}}
+  cem_dae_epochs200:
+    algo: regmpc
+    shipped_config: false
+    settings: {<<: *table3, regularizer_kwargs: {noise_std: 0.1}, model_epochs: 200, reg_weight: 2.0}
   # The search's reach: CEM samples with std 0.5 around the warm start (a quarter of the bounds'
   # width), and selecting 50 of 500 candidates by a model's score picks the ones the model
   # overrates most (imagined 43-58, real -2 to 5); half the spread keeps it nearer the data, as
   # Adam's small steps from the warm start do.
-  cem_dae_std0.25: {algo: regmpc, settings: {planner_kwargs: {population_size: 500, n_elites: 50, iterations: 5, initial_std: 0.25}}}
+  cem_dae_std0.25:
+    algo: regmpc
+    shipped_config: false
+    settings:
+      <<: *table3
+      planner_kwargs: {population_size: 500, n_elites: 50, iterations: 5, initial_std: 0.25}
+      regularizer_kwargs: {noise_std: 0.1}
+      model_epochs: 100
+      reg_weight: 2.0
   # How CEM turns its scores into a plan (issue 47 item 3): the mean of the final elites is a plan
   # nobody scored, which on a multi-modal objective can fall between two gaits; the best sampled
   # candidate is one the regularised objective scored highest.
-  cem_dae_best: {algo: regmpc, settings: {planner_kwargs: {population_size: 500, n_elites: 50, iterations: 5, execute: best}}}
+  cem_dae_best:
+    algo: regmpc
+    shipped_config: false
+    settings:
+      <<: *table3
+      planner_kwargs: {population_size: 500, n_elites: 50, iterations: 5, execute: best}
+      regularizer_kwargs: {noise_std: 0.1}
+      model_epochs: 100
+      reg_weight: 2.0
   # The same 2500 model rollouts per step spent on more, smaller iterations: the distribution moves
   # further from the warm start in small steps.
-  cem_dae_pop100_iter25: {algo: regmpc, settings: {planner_kwargs: {population_size: 100, n_elites: 10, iterations: 25}}}
+  cem_dae_pop100_iter25:
+    algo: regmpc
+    shipped_config: false
+    settings:
+      <<: *table3
+      planner_kwargs: {population_size: 100, n_elites: 10, iterations: 25}
+      regularizer_kwargs: {noise_std: 0.1}
+      model_epochs: 100
+      reg_weight: 2.0
   # CEM on everything Adam + DAE's shipped config plans with (zoo_configs/regmpc_adam.yml): the ensemble of 5
   # with 5 particles (TS-inf), horizon 15, the shaped planning reward, 200 epochs, alpha 1, DAE noise 0.2;
   # the population cut to 200 so a step costs what the shipped CEM's does: 200 candidates x 5 particles x 15

@@ -267,16 +267,18 @@ def report(
     for wanted, field in ((agents, 1), (tasks, 0)):
         if wanted is None:
             continue
-        unknown = sorted(set(wanted) - {key[field] for key in groups})
+        # A name the grids ask for but no run has yet is listed as missing; a name neither has is refused.
+        unknown = sorted(set(wanted) - {key[field] for key in groups} - {(spec.task, spec.agent)[field] for spec in expected})
         if unknown:
             present = ", ".join(sorted({key[field] for key in groups}))
             raise ValueError(f"No runs of {', '.join(unknown)} in {', '.join(map(str, folders))}; there are {present}.")
+        named = {*wanted, *(name.split(EARLIER[:-1])[0] for name in wanted)}  # an earlier-settings row names its runs' agent
         groups = {key: runs for key, runs in groups.items() if key[field] in wanted}
         expected, missing = (
             [spec for spec in specs if (spec.task, spec.agent)[field] in wanted] for specs in (expected, missing)
         )
         stand_ins = [(spec, run) for spec, run in stand_ins if (spec.task, spec.agent)[field] in wanted]
-        earlier = [run_id for run_id in earlier if (run_id.rsplit("/", 2)[0], run_id.rsplit("/", 2)[1])[field] in wanted]
+        earlier = [run_id for run_id in earlier if (run_id.rsplit("/", 2)[0], run_id.rsplit("/", 2)[1])[field] in named]
         done = {key for key in done if key[field] in wanted}
     failed = sorted(path.stem.replace("__", "/") for folder in folders for path in (folder / "failures").glob("*.json"))
     lines = [

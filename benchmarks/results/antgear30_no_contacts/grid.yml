@@ -3,7 +3,7 @@
 # seed 0 never left the random policy's level, and its model's fitting NLL climbed from -5.0 to
 # +147 over the episodes while its one-step error on the joint and root velocities stayed at
 # 0.3-0.9 of their variance; fitted on the same random episodes with and without the contact
-# forces, the 27-dimensional model's one-step error is about half (benchmarks/ant_contact_forces.py).
+# forces, the 27-dimensional model's one-step error is about half (benchmarks/probes/ant_contact_forces.py).
 # The planner's reward function reads the contact cost from observations 27 on, so here it plans
 # without that cost (at most 78 * 5e-4 = 0.04 per step); the environment still pays it.
 #
@@ -38,7 +38,7 @@ agents:
     seeds: [0, 1, 2]  # seeds 1-2 from 2026-12-17 on, resumable across sessions (bench run keeps checkpoints)
   # Planned from the states of episode 3 on the fitted model, no planner finds a walking plan (Adam at
   # other rates and iterations, CEM 500/50 x 5, with and without the DAE, a lighter control cost:
-  # benchmarks/ant_planner_probe.py): the model knows standing, not walking. The paper's appendix
+  # benchmarks/probes/ant_planner_probe.py): the model knows standing, not walking. The paper's appendix
   # reports that random noise on the planned actions helps exploration; the same with N(0, 0.3^2)
   # on every executed action while learning (the evaluation episode plans without it).
   adam_dae_ens5_epochs300_restarts0.2_noise0.3:
@@ -52,4 +52,21 @@ agents:
       planner_kwargs: {iterations: 10, learning_rate: 0.075, restart_scale: 0.2}
       noise_type: normal
       noise_std: 0.3
+    seeds: [0]
+  # Noise around a standing plan gave data around standing. Optimism instead (issue 47 item 2): every
+  # training plan's objective gains exploration_bonus times its particles' spread (the variance across the 5
+  # members' particles of each predicted state, in units of the data's spread, averaged over the entries and
+  # summed over the horizon), which grows where the members disagree: plans into what the model does not know,
+  # where the DAE alone keeps them in the standing data. 1.0 beside the 35 or so a standing plan imagines
+  # over the horizon; each episode's mean plan_spread is in episode_history.json, to size the next try.
+  adam_dae_ens5_epochs300_restarts0.2_bonus1:
+    algo: regmpc_adam
+    settings:
+      dynamics_kwargs: {ensemble_size: 5}
+      n_particles: 5
+      propagation: ts_inf
+      model_epochs: 300
+      regularizer_epochs: 1000
+      planner_kwargs: {iterations: 10, learning_rate: 0.075, restart_scale: 0.2}
+      exploration_bonus: 1.0
     seeds: [0]
