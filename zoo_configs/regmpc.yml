@@ -53,7 +53,7 @@ regmpc/Pusher7DoF-v0: *pusher7dof  # PETS's XML, whose object cannot be pushed (
 # of 5 with 5 TS-infinity particles, 15 steps ahead, the shaped planning reward, 200 epochs, alpha 1.0, DAE
 # noise 0.2; the population cut to 200 x 20 elites so a step costs what the paper's 500 x 1 network x 30 steps
 # did. The paper's Table 3 row (500/50 x 5, horizon 30, one network, 100 epochs, alpha 2.0, noise 0.1) learned
-# 250 [32, 608] over episodes 8-10 at seeds 0-2, these settings 1442, 2514 and 1484
+# 250 [32, 608] over episodes 8-10 at seeds 0-2, these settings 1442, 2571 and 1484
 # (benchmarks/grids/halfcheetah_cem_ablation.yml, cem_dae_adam_model; BENCHMARKS.md).
 HalfCheetah-v5:              # 300 episodes of 1000 steps
   n_timesteps: !!float 3e5
