@@ -57,9 +57,12 @@ agents:
   # training plan's objective gains exploration_bonus times its particles' spread (the variance across the 5
   # members' particles of each predicted state, in units of the data's spread, averaged over the entries and
   # summed over the horizon), which grows where the members disagree: plans into what the model does not know,
-  # where the DAE alone keeps them in the standing data. 1.0 beside the 35 or so a standing plan imagines
-  # over the horizon; each episode's mean plan_spread is in episode_history.json, to size the next try.
-  adam_dae_ens5_epochs300_restarts0.2_bonus1:
+  # where the DAE alone keeps them in the standing data. A first try at exploration_bonus 1.0 (stopped after 3
+  # episodes, 2026-12-21; benchmarks/LOG.md) found the executed plans' spread at 4124 and 1279 in episodes 2-3,
+  # a hundred times the 35 or so a standing plan earns over the horizon: the bonus alone chose the plans, which
+  # flailed in place (|a| 0.8, x velocity -0.01 m/s, returns -2079 and -1745). 0.01 puts such a spread at
+  # 10-40, beside the reward and the DAE penalty (13-113 at alpha 0.03) rather than above them.
+  adam_dae_ens5_epochs300_restarts0.2_bonus0.01:
     algo: regmpc_adam
     settings:
       dynamics_kwargs: {ensemble_size: 5}
@@ -68,5 +71,5 @@ agents:
       model_epochs: 300
       regularizer_epochs: 1000
       planner_kwargs: {iterations: 10, learning_rate: 0.075, restart_scale: 0.2}
-      exploration_bonus: 1.0
+      exploration_bonus: 0.01
     seeds: [0]

@@ -155,3 +155,12 @@ agents:
     settings: {reg_weight_warmup: 3}
     tasks: [HalfCheetah-v5]
     seeds: [0, 1, 2]
+  # Speed (issue 46): Adam's 10 iterations add 2% to the warm start's objective on average, about the
+  # noise between two iterations' scores (benchmarks/LOG.md, "how much Adam's 10 iterations add"): the plan
+  # is mostly the warm start carried from step to step. The shipped config with 5 iterations, about half the
+  # planning time, is worth shipping only if it still learns (issue 46: >= 4000 over episodes 8-10, seeds 0-2).
+  adam_dae_iter5:
+    algo: regmpc_adam
+    settings: {planner_kwargs: {iterations: 5, learning_rate: 0.1}}
+    tasks: [HalfCheetah-v5]
+    seeds: [0, 1, 2]
