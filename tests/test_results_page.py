@@ -25,6 +25,11 @@ CLAIMS = {
         ["HalfCheetah-v5"],
     ),
     "antgear30": ([RESULTS / "antgear30"], ["cem_dae", "cem", "adam_dae", "sac", "td3", "ddpg"], ["regmpc/AntGear30-v5"]),
+    "cartpole_gp": (
+        [RESULTS / "pets_tasks", RESULTS / "cartpole_adam", RESULTS / "cartpole_gp"],
+        ["cem_dae", "adam_dae_lr0.1", "gp_e"],
+        ["regmpc/CartpoleSwingup-v0"],
+    ),
     "pets_tasks": (
         [RESULTS / "pets_tasks", RESULTS / "cartpole_adam"],
         [
@@ -98,3 +103,8 @@ def test_the_50k_rows_of_both_pages_are_the_regenerated_later_episodes(tmp_path)
     for _, agent, seeds, episodes, last_20, early, late in later:
         assert f"| {agent} | {seeds} | {episodes} | {last_20} | {early} | {late} |" in page, agent
         assert last_20 in readme, agent
+
+
+@pytest.mark.parametrize("task, agent", [("regmpc/CartpoleSwingup-v0", "gp_e"), ("HalfCheetah-v5", "cem_dae")])
+def test_the_front_pages_sentences_quote_the_regenerated_episodes_8_to_10(regenerated, task, agent):
+    assert regenerated[(task, agent)][1] in (ROOT / "README.md").read_text(), (task, agent)
