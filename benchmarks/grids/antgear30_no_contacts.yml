@@ -62,6 +62,7 @@ agents:
   # a hundred times the 35 or so a standing plan earns over the horizon: the bonus alone chose the plans, which
   # flailed in place (|a| 0.8, x velocity -0.01 m/s, returns -2079 and -1745). 0.01 puts such a spread at
   # 10-40, beside the reward and the DAE penalty (13-113 at alpha 0.03) rather than above them.
+  # Its seed 0 stood through episodes 2-4 (856, 933, 944; spread 9-20): paused, resumable, not worth resuming as is.
   adam_dae_ens5_epochs300_restarts0.2_bonus0.01:
     algo: regmpc_adam
     settings:
