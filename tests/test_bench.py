@@ -268,7 +268,7 @@ def test_grids_run_seed_by_seed_with_the_shipped_settings():
     assert [run.seed for run in runs] == sorted(run.seed for run in runs)
     first = runs[0]
     assert first.run_id == "HalfCheetah-v5/cem_dae/seed0" and first.timesteps == 10_000
-    assert first.settings["planner_kwargs"] == {"population_size": 500, "n_elites": 50, "iterations": 5}
+    assert first.settings["planner_kwargs"] == {"population_size": 200, "n_elites": 20, "iterations": 5}
     assert "n_timesteps" not in first.settings and "policy" not in first.settings
 
 

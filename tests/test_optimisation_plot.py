@@ -67,7 +67,7 @@ def test_the_command_draws_and_writes_the_traces(agent, tmp_path, capsys):
 
 def test_shipped_planners_take_the_configs_settings_and_the_iterations_asked_for():
     planners = shipped_planners("HalfCheetah-v5", 40)
-    assert planners["CEM"] == ("cem", {"population_size": 500, "n_elites": 50, "iterations": 40})
+    assert planners["CEM"] == ("cem", {"population_size": 200, "n_elites": 20, "iterations": 40})
     assert planners["Adam"] == ("adam", {"iterations": 40, "learning_rate": 0.1})
     with pytest.raises(ValueError, match="--iterations must be at least 1"):
         shipped_planners("HalfCheetah-v5", 0)
