@@ -15,6 +15,7 @@ tasks:
 agents:
   cem_dae:
     algo: regmpc
+    shipped_config: false  # Table 4's settings alone, not the shipped HalfCheetah-v5 config's ensemble and shaped reward
     settings:
       learning_starts: 5000
       horizon: 30
