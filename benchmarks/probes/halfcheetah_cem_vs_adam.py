@@ -36,7 +36,8 @@ ENV_ID = "HalfCheetah-v5"
 def variants() -> dict[str, dict[str, Any]]:
     """Load overrides of each planner; CEM's population is 200 so that with the agent's particles a CEM step
     sends as many rows through the model as the shipped CEM's 500 x 30 x 5 on one network."""
-    cem = {"population_size": 200, "n_elites": 20, "iterations": 5}
+    population = {"population_size": 200, "n_elites": 20}
+    cem = {**population, "iterations": 5}
     return {
         "adam (the agent's)": {},
         "adam, no DAE": {"reg_weight": 0.0},
@@ -45,6 +46,11 @@ def variants() -> dict[str, dict[str, Any]]:
         "cem, std 0.25": {"planner": "cem", "planner_kwargs": {**cem, "initial_std": 0.25}},
         "cem, no DAE": {"planner": "cem", "planner_kwargs": cem, "reg_weight": 0.0},
         "cem 100/10 x 10": {"planner": "cem", "planner_kwargs": {"population_size": 100, "n_elites": 10, "iterations": 10}},
+        "cem 200/20 x 10": {"planner": "cem", "planner_kwargs": {**cem, "iterations": 10}},
+        "cem 400/40 x 5": {"planner": "cem", "planner_kwargs": {**cem, "population_size": 400, "n_elites": 40}},
+        "icem 200/20 x 5": {"planner": "icem", "planner_kwargs": cem},
+        "icem, white noise": {"planner": "icem", "planner_kwargs": {**cem, "beta": 0.0}},
+        "adam from 2 cem": {"planner_kwargs": {"cem_init_iterations": 2, "cem_kwargs": population}},
     }
 
 
@@ -77,6 +83,7 @@ def main() -> None:
     parser.add_argument("--closed-loop-steps", type=int, default=100)
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--variants", nargs="+", choices=list(variants()), help="the planners to run (default: all)")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     probe = RegularizedMPC.load(args.run / "agent.zip")
@@ -90,6 +97,8 @@ def main() -> None:
     print(f"horizon {probe.horizon}, reward {probe.reward_origin.get('reward_fn')}, reg_weight {probe.reg_weight}")
     print(f"{'planner':<20} {'ms/plan':>8} {'imagined':>16} {'real (open loop)':>17} {'closed loop':>12}")
     for name, overrides in variants().items():
+        if args.variants and name not in args.variants:
+            continue
         agent = RegularizedMPC.load(args.run / "agent.zip", seed=args.seed, **overrides)
         open_loop(agent, env, observations[:1])  # untimed: a compiled planner compiles here
         imagined, real, ms = open_loop(agent, env, observations)
