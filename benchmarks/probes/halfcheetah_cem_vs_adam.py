@@ -41,6 +41,7 @@ def variants() -> dict[str, dict[str, Any]]:
     return {
         "adam (the agent's)": {},
         "adam, no DAE": {"reg_weight": 0.0},
+        "adam x 5 iterations": {"planner_kwargs": {"iterations": 5, "learning_rate": 0.1}},
         "cem 200/20 x 5": {"planner": "cem", "planner_kwargs": cem},
         "cem, best sample": {"planner": "cem", "planner_kwargs": {**cem, "execute": "best"}},
         "cem, std 0.25": {"planner": "cem", "planner_kwargs": {**cem, "initial_std": 0.25}},
