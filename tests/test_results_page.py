@@ -108,3 +108,16 @@ def test_the_50k_rows_of_both_pages_are_the_regenerated_later_episodes(tmp_path)
 @pytest.mark.parametrize("task, agent", [("regmpc/CartpoleSwingup-v0", "gp_e"), ("HalfCheetah-v5", "cem_dae")])
 def test_the_front_pages_sentences_quote_the_regenerated_episodes_8_to_10(regenerated, task, agent):
     assert regenerated[(task, agent)][1] in (ROOT / "README.md").read_text(), (task, agent)
+
+
+def test_the_200_step_rows_quote_the_regenerated_last_20_episodes_and_finals(tmp_path):
+    markdown = report([RESULTS / "halfcheetah_200"], tmp_path, tasks=["HalfCheetah-v5"]).read_text()
+    finals = {parts[1]: parts[6] for parts in table_rows(markdown, 8)}
+    later = {parts[1]: parts[4] for parts in table_rows(markdown, 7)}
+    assert set(later) >= {"adam_dae", "cem_dae", "sac", "td3"}
+    page = (ROOT / "BENCHMARKS.md").read_text()
+    start = page.index("## HalfCheetah-v5, 200-step episodes")
+    section = page[start : page.index("\n## ", start)]
+    rows = {line.split("|")[1].strip(): line for line in section.splitlines() if line.startswith("| ")}
+    for agent, last_20 in later.items():
+        assert f"| {last_20} | {finals[agent]} |" in rows[agent], agent
