@@ -4,13 +4,15 @@
 Before the first fit the agent acts uniformly at random. If those episodes held no motion, a model fitted on
 them could not predict walking; temporally correlated (coloured, 1/f**beta) noise moves a body further per
 unit of action variance on many tasks (Pinneri et al. 2020). For each action source, three 1000-step episodes
-of regmpc/AntGear30-v5 (seeds 0-2): length, Ant-v5 return, and the torso's x velocity (mean, spread, 95th
+of regmpc/AntGear30-v5 (seeds 0-2; ``--episodes``): length, Ant-v5 return, and the torso's x velocity (mean, spread, 95th
 percentile of its magnitude) and planar speed, in m/s.
 
     python benchmarks/probes/ant_random_data_speed.py
 """
 
 from __future__ import annotations
+
+import argparse
 
 import gymnasium as gym
 import numpy as np
@@ -43,12 +45,15 @@ def episode(env: gym.Env, seed: int, beta: float | None) -> tuple[int, float, li
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--episodes", type=int, default=3, help="episodes per action source (seeds 0, 1, ...)")
+    args = parser.parse_args()
     torch.set_num_threads(1)
     env = gym.make("regmpc/AntGear30-v5")
     print("| actions | steps | Ant-v5 return | x velocity mean | x velocity std | abs x velocity p95 | planar speed |")
     print("|---|---|---|---|---|---|---|")
     for label, beta in SOURCES.items():
-        runs = [episode(env, seed, beta) for seed in range(3)]
+        runs = [episode(env, seed, beta) for seed in range(args.episodes)]
         x_velocity = np.concatenate([run[2] for run in runs])
         print(
             f"| {label} | {np.mean([run[0] for run in runs]):.0f} | {np.mean([run[1] for run in runs]):.0f} "
