@@ -6,6 +6,7 @@ import pathlib
 import shutil
 
 import gymnasium as gym
+import numpy as np
 import pytest
 import torch
 
@@ -369,3 +370,16 @@ def test_the_report_tabulates_the_later_episodes_of_long_runs():
     assert "| Task-v0 | thirty | 2 | 30 | 20 [20, 20] | 23 [23, 23] | - |" in lines  # the last 20 both reached: 11-30
     assert not any("short" in line for line in lines)
     assert later_table({("Task-v0", "short"): groups[("Task-v0", "short")]}) == []
+
+
+def test_report_intervals_do_not_depend_on_what_ran_before():
+    from regmpc.bench.intervals import curve_band, interval
+
+    scores, returns = np.array([19.2, 60.1, 0.3]), np.arange(12.0).reshape(3, 4) ** 1.5
+    results = []
+    for seed in (1, 2):
+        np.random.seed(seed)
+        before = np.random.get_state()[1].copy()
+        results.append((interval(scores), [band.tolist() for band in curve_band(returns)]))
+        assert (np.random.get_state()[1] == before).all()  # the global stream is given back as it was
+    assert results[0] == results[1]

@@ -15,10 +15,19 @@ BOOTSTRAP_SEED = 0  # the resampling's own stream: a report regenerated from the
 
 @contextlib.contextmanager
 def _quiet_bootstrap() -> Iterator[None]:
-    """rliable hands its RandomState to arch, which calls that way of seeding deprecated (a FutureWarning per call)."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", FutureWarning)
-        yield
+    """The bootstrap's resampling seeded with BOOTSTRAP_SEED, whatever ran before in the process.
+
+    rliable's StratifiedBootstrap draws its indices from NumPy's global generator, not from the RandomState it is
+    given (which only silences nothing: arch calls that way of seeding deprecated, a FutureWarning per call), so
+    the global state is seeded for the call and given back afterwards."""
+    state = np.random.get_state()
+    np.random.seed(BOOTSTRAP_SEED)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FutureWarning)
+            yield
+    finally:
+        np.random.set_state(state)
 
 
 def interval(scores: np.ndarray) -> tuple[float, float, float]:
