@@ -4,7 +4,6 @@ intervals and the per-episode bands of learning curves (rliable), and how a cell
 from __future__ import annotations
 
 import contextlib
-import warnings
 from collections.abc import Iterator
 
 import numpy as np
@@ -14,18 +13,15 @@ BOOTSTRAP_SEED = 0  # the resampling's own stream: a report regenerated from the
 
 
 @contextlib.contextmanager
-def _quiet_bootstrap() -> Iterator[None]:
-    """The bootstrap's resampling seeded with BOOTSTRAP_SEED, whatever ran before in the process.
+def _seeded_bootstrap() -> Iterator[None]:
+    """NumPy's global generator seeded with BOOTSTRAP_SEED for one bootstrap, and given back as it was after it.
 
-    rliable's StratifiedBootstrap draws its indices from NumPy's global generator, not from the RandomState it is
-    given (which only silences nothing: arch calls that way of seeding deprecated, a FutureWarning per call), so
-    the global state is seeded for the call and given back afterwards."""
+    rliable's StratifiedBootstrap draws its resampling indices from the global generator (``np.random.choice``),
+    not from a ``random_state`` it is given, so that is the stream to seed."""
     state = np.random.get_state()
     np.random.seed(BOOTSTRAP_SEED)
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", FutureWarning)
-            yield
+        yield
     finally:
         np.random.set_state(state)
 
@@ -36,12 +32,11 @@ def interval(scores: np.ndarray) -> tuple[float, float, float]:
 
     if len(scores) == 1:  # one seed: no spread to resample
         return float(scores[0]), float("nan"), float("nan")
-    with _quiet_bootstrap():
+    with _seeded_bootstrap():
         point, bands = library.get_interval_estimates(
             {"run": scores.reshape(-1, 1)},
             lambda x: np.array([metrics.aggregate_iqm(x)]),
             reps=BOOTSTRAP_REPS,
-            random_state=np.random.RandomState(BOOTSTRAP_SEED),
         )
     return float(point["run"][0]), float(bands["run"][0, 0]), float(bands["run"][1, 0])
 
@@ -57,10 +52,8 @@ def curve_band(returns: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     def per_episode(x: np.ndarray) -> np.ndarray:
         return np.array([metrics.aggregate_mean(x[:, :, episode]) for episode in range(x.shape[-1])])
 
-    with _quiet_bootstrap():
-        _, bands = library.get_interval_estimates(
-            {"run": returns[:, None, :]}, per_episode, reps=BOOTSTRAP_REPS, random_state=np.random.RandomState(BOOTSTRAP_SEED)
-        )
+    with _seeded_bootstrap():
+        _, bands = library.get_interval_estimates({"run": returns[:, None, :]}, per_episode, reps=BOOTSTRAP_REPS)
     return mean, bands["run"][0], bands["run"][1]
 
 
