@@ -1,6 +1,7 @@
 """A stopped run resumes from its checkpoint: the episodes before it are kept, the run completes,
 and the checkpoint goes; a checkpoint of other settings, or an SB3 agent, starts from scratch."""
 
+import dataclasses
 import json
 import pathlib
 
@@ -9,6 +10,7 @@ import pytest
 from regmpc.bench.checkpoint import RunCheckpoint
 from regmpc.bench.grid import load_grid
 from regmpc.bench.run import execute
+from regmpc.regmpc.regmpc import RegularizedMPC
 
 SMOKE = pathlib.Path(__file__).parent.parent / "benchmarks" / "grids" / "smoke.yml"
 
@@ -144,3 +146,15 @@ def test_a_damaged_checkpoint_is_moved_aside_once_and_the_run_redone(tmp_path, s
     assert sorted(path.name for path in kept.iterdir()) == ["agent.zip", "progress.json", "replay_buffer.npz"]
     assert "resumed" not in result and result["episodes"] == 3
     assert ("this" in sys.modules) == imported_before  # nothing named in the file was imported
+
+
+def test_with_a_fit_every_n_steps_a_checkpoint_falls_on_an_episode_boundary(tmp_path, stop_after_first_checkpoint):
+    spec = smoke_run("cem_dae")
+    spec = dataclasses.replace(spec, settings={**spec.settings, "train_freq": 20})  # fits at 60 and 80 fall inside episodes
+    with pytest.raises(Stopped):
+        execute(spec, tmp_path, threads=1, checkpoint_every_s=0.0)
+    checkpoint = tmp_path / spec.run_id / "checkpoint"
+    assert len(json.loads((checkpoint / "progress.json").read_text())["returns"]) == 2
+    assert RegularizedMPC.load(checkpoint / "agent.zip").num_timesteps == 100  # the first fit at an episode's end
+    stop_after_first_checkpoint.undo()
+    assert execute(spec, tmp_path, threads=1, checkpoint_every_s=0.0)["episodes"] == 3

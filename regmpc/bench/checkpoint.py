@@ -3,7 +3,8 @@
 An Ant or PETS run of the paper's grids takes one to several hours here, longer than a session on
 a shared machine may last. While a RegularizedMPC-family run (regmpc, regmpc_adam, ..., pets) learns,
 ``RunCheckpoint`` saves, at the first episode boundary after every ``every_s`` seconds (after the
-model was fitted on the episode just played), the agent (``agent.zip``, weights and settings as
+model was fitted on the episode just played; with a fit every n steps, at the first fit that falls on an
+episode boundary), the agent (``agent.zip``, weights and settings as
 data), its replay buffer (``replay_buffer.npz``) and the run's bookkeeping (``progress.json``: the
 episodes so far, the seconds spent, the run it belongs to) into ``<run folder>/checkpoint/``.
 The folder is replaced whole (written beside it, then moved), so a save that stops half-way leaves
@@ -62,12 +63,16 @@ class RunCheckpoint(BaseCallback):
         super().__init__()
         self.folder, self.bookkeeping, self.every_s = folder, bookkeeping, every_s
         self.last_save = time.perf_counter()
+        self.at_episode_start = True
 
     def _on_rollout_start(self) -> None:
-        if self.num_timesteps > 0 and time.perf_counter() - self.last_save >= self.every_s:
+        # A fit every n steps (train_freq) starts rollouts inside episodes too; a resume restarts the environment, so
+        # only a rollout that starts a new episode in every environment is a place to save.
+        if self.num_timesteps > 0 and self.at_episode_start and time.perf_counter() - self.last_save >= self.every_s:
             self.save()
 
     def _on_step(self) -> bool:
+        self.at_episode_start = bool(self.locals["dones"].all())
         return True
 
     def save(self) -> None:

@@ -44,6 +44,7 @@ NOT_SETTINGS = {
     "device": "given to load",
     "policy_kwargs": "refused unless empty: the parts' settings are their *_kwargs",
     "learning_starts": "kept with the progress",
+    "train_freq": "kept in its own entry, as SB3's (frequency, unit)",
     "reward_fn": "kept by where to find it again (FUNCTIONS), or pickled",
     "termination_fn": "kept by where to find it again (FUNCTIONS), or pickled",
     "_init_setup_model": "how load builds the agent",

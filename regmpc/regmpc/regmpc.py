@@ -29,7 +29,7 @@ from regmpc.regmpc.legacy import LEGACY_NAMES
 from regmpc.regmpc.live_settings import LiveSettings
 from regmpc.regmpc.policies import MPCPolicy, MPCSettings
 from regmpc.regmpc.saving import AgentArchive
-from regmpc.regmpc.settings_checks import check_training_settings
+from regmpc.regmpc.settings_checks import check_training_settings, checked_train_freq
 from regmpc.regmpc.shipped import ShippedConfigs
 from regmpc.regmpc.training_steps import TrainingSteps
 from regmpc.version import __version__
@@ -43,8 +43,8 @@ class RegularizedMPC(LiveSettings, AgentSetup, AgentArchive, ShippedConfigs, Tra
     """Model-predictive control on a learned dynamics model, regularised by a denoising autoencoder.
 
     Training follows the paper's Algorithm 1: random actions for ``learning_starts`` steps, then
-    after every episode the dynamics model and the regulariser are fitted on all data collected so
-    far, and the next episode is played by planning at every step (MPC). The planning objective
+    after every episode (every ``train_freq``) the dynamics model and the regulariser are fitted on all
+    data collected so far, and the next episode is played by planning at every step (MPC). The planning objective
     is the imagined return minus ``reg_weight`` times the regulariser's penalty.
 
     :param policy: "MlpPolicy" / "MPCPolicy" (or the class). An environment id in this position
@@ -89,7 +89,11 @@ class RegularizedMPC(LiveSettings, AgentSetup, AgentArchive, ShippedConfigs, Tra
         gradient-based planner (Adam), the ones autograd records: one compilation per process (tens of
         seconds; needs a C++ compiler, and plans eagerly with a warning where compiling fails), then plans equal
         up to rounding, faster (BENCHMARKS.md, "Speed of the shipped configs"). Other planners and evaluations run eagerly.
-    :param model_epochs: passes over all data after every episode ("Epochs": 100-1000 in the paper).
+    :param train_freq: how often the model and regulariser are fitted once ``learning_starts`` steps are
+        collected, SB3's meaning: ``(n, "episode")``, ``(n, "step")`` or an int n (steps). Default: after every
+        episode (the paper), or every episode's step limit with several environments. A fit every 200 steps of
+        a 1000-step episode plans the rest of the episode on a model that has seen its start.
+    :param model_epochs: passes over all data at every fit ("Epochs": 100-1000 in the paper).
     :param fit_samples: a bound on each fit's work, in samples (transitions x passes), for the model and the
         regulariser alike: a fit over N transitions makes ``min(model_epochs, max(1, fit_samples // N))`` passes
         (``regularizer_epochs`` likewise), so an episode's fitting time stops growing once the data passes
@@ -142,6 +146,7 @@ class RegularizedMPC(LiveSettings, AgentSetup, AgentArchive, ShippedConfigs, Tra
         fit_dtype: str = "auto",
         planning_compile: bool = False,
         model_epochs: int = 100,
+        train_freq: int | tuple[int, str] | list[Any] | None = None,
         fit_samples: int | None = None,
         learning_rate: float | Schedule = 1e-3,
         batch_size: int = 256,
@@ -186,6 +191,8 @@ class RegularizedMPC(LiveSettings, AgentSetup, AgentArchive, ShippedConfigs, Tra
             planning_compile,
             exploration_bonus,
         )
+        if train_freq is not None:
+            train_freq = checked_train_freq(train_freq)
         check_training_settings(
             learning_rate,
             buffer_size,
@@ -267,7 +274,9 @@ class RegularizedMPC(LiveSettings, AgentSetup, AgentArchive, ShippedConfigs, Tra
                 int(spec.max_episode_steps) if spec is not None and spec.max_episode_steps else DEFAULT_EPISODE_LENGTH
             )
             self.learning_starts = episode_length if learning_starts is None else learning_starts
-            if self.n_envs > 1:
+            if train_freq is not None:
+                self.train_freq = checked_train_freq(train_freq, self.n_envs)
+            elif self.n_envs > 1:
                 self.train_freq = (episode_length, "step")  # SB3 allows episodic training with one env only
             known = known_reward(self.env) if reward_fn is None else None
             if known is not None:

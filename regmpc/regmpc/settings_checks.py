@@ -59,3 +59,25 @@ def check_training_settings(
         raise ValueError(
             f"replay_buffer_kwargs takes handle_timeout_termination (true or false) only, got {replay_buffer_kwargs!r:.100}."
         )
+
+
+def checked_train_freq(train_freq: Any, n_envs: int = 1) -> tuple[int, str]:
+    """``train_freq`` (an int n, or ``(n, "step")`` / ``(n, "episode")``, a list as YAML writes it) as SB3's tuple.
+
+    :raises ValueError: another form, n not a positive integer, or episodes with several environments (SB3
+        counts episodes of one environment only).
+    """
+    accepted = 'an integer n >= 1 (steps) or (n, "step") / (n, "episode")'
+    if isinstance(train_freq, list | tuple):
+        if len(train_freq) != 2 or train_freq[1] not in ("step", "episode"):
+            raise ValueError(f"train_freq must be {accepted}, got {train_freq!r:.100}.")
+        frequency, unit = train_freq
+    else:
+        frequency, unit = train_freq, "step"
+    check_integer("train_freq's n", frequency, 1)
+    if unit == "episode" and n_envs > 1:
+        raise ValueError(
+            f"train_freq {tuple(train_freq)!r} counts episodes, which SB3 does with one environment only; with "
+            f'{n_envs} environments give it in steps, (n, "step").'
+        )
+    return int(frequency), unit
