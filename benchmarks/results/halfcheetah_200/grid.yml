@@ -4,8 +4,10 @@
 # 0.2; Adam: 10 iterations, 40 epochs, lr 0.1, alpha 1, DAE noise 0.1; horizon 30, Table 5; one network and the
 # plain reward, as the paper ran it, not the shipped Adam config's ensemble and shaped planning reward), beside
 # SAC, TD3 and PETS at the same steps. 100 episodes (20 000 steps): MB-MPO's curves are published only as figures,
-# which this machine cannot read, so the span is what two cores can run (CEM + DAE about 3 hours a seed).
-# Fig. 6 plots the mean return of the last 20 episodes; episodes.csv has every episode's. Not run yet.
+# which this machine cannot read, so the span is what two cores can run (measured at one torch thread beside
+# another run: CEM + DAE 70 minutes a seed, Adam + DAE 36; PETS would take about 12 hours a seed, not run).
+# Fig. 6 plots the mean return of the last 20 episodes (`regmpc bench report --curve-window 20`); episodes.csv
+# has every episode's. Results: BENCHMARKS.md, "HalfCheetah-v5, 200-step episodes".
 #
 #   regmpc bench run benchmarks/grids/halfcheetah_200.yml --out benchmarks/results/halfcheetah_200
 seeds: [0, 1, 2]
