@@ -27,3 +27,9 @@ agents:
     algo: regmpc
     shipped_config: false
     settings: {<<: *table4, train_freq: [1, episode]}
+  # The shipped CEM + DAE (zoo_configs/regmpc.yml: Adam's ensemble, horizon 15 and shaped reward; 1832 [1442, 2571]
+  # over episodes 8-10 at seeds 0-2, halfcheetah_cem_ablation.yml's cem_dae_adam_model) with a fit every 200 steps:
+  # five fits an episode, so about five times its 6 minutes of fitting a run.
+  cem_dae_fit200:
+    algo: regmpc
+    settings: {train_freq: 200}
