@@ -323,7 +323,7 @@ def report(
             (line,) = axis.plot(x, mean, label=f"{agent} (n={len(runs)})")
             axis.fill_between(x, low, high, color=line.get_color(), alpha=0.2)
         drawn = "training return" if curve_window == 1 else f"mean training return of the last {curve_window} episodes"
-        axis.set_title(f"{task}\n{drawn}: mean over seeds, 95% bootstrap band", fontsize=9)
+        axis.set_title(f"{task}\n{drawn}\nmean over seeds, 95% bootstrap band", fontsize=9)  # one line is cut off
         axis.set_xlabel("training episode")
         axis.set_ylabel("return")
         axis.legend(fontsize=7)

@@ -3,7 +3,7 @@
 # first as MB-MPO's code did, the paper's Table 4 settings (CEM: 5 iterations, 20 epochs, alpha 2, DAE noise
 # 0.2; Adam: 10 iterations, 40 epochs, lr 0.1, alpha 1, DAE noise 0.1; horizon 30, Table 5; one network and the
 # plain reward, as the paper ran it, not the shipped Adam config's ensemble and shaped planning reward), beside
-# SAC, TD3 and PETS at the same steps. 100 episodes (20 000 steps): MB-MPO's curves are published only as figures,
+# SAC, TD3, DDPG and PETS at the same steps. 100 episodes (20 000 steps): MB-MPO's curves are published only as figures,
 # which this machine cannot read, so the span is what two cores can run (measured at one torch thread beside
 # another run: CEM + DAE 70 minutes a seed, Adam + DAE 36; PETS would take about 12 hours a seed, not run).
 # Fig. 6 plots the mean return of the last 20 episodes (`regmpc bench report --curve-window 20`); episodes.csv
@@ -41,3 +41,4 @@ agents:
   pets: {algo: pets, settings: {learning_starts: 5000}, seeds: [0]}
   sac: {algo: sac, settings: {learning_starts: 5000}}
   td3: {algo: td3, settings: {learning_starts: 5000}}
+  ddpg: {algo: ddpg, settings: {learning_starts: 5000}}
