@@ -52,6 +52,7 @@ def test_train_freq_in_steps_fits_inside_an_episode_and_is_saved(monkeypatch, tm
     assert [row["ep_length"] for row in agent.episode_history] == [50, 50]  # fits inside an episode do not cut its row
     agent.save(tmp_path / "a")
     assert _freq(RegularizedMPC.load(tmp_path / "a.zip")) == (20, "step")
+    assert _freq(RegularizedMPC.load(tmp_path / "a.zip", train_freq=(1, "episode"))) == (1, "episode")  # given to load
     assert _freq(RegularizedMPC("Pendulum-v1", **TINY_AGENT)) == (1, "episode")  # the default: the paper's
 
 

@@ -136,7 +136,8 @@ def read_agent(
                 )
                 setattr(agent, name, value)
         agent.reward_origin = {name: saved["functions"].get(name) for name in FUNCTIONS}
-        agent.train_freq = saved["train_freq"]
+        if "train_freq" not in overrides:  # load(path, train_freq=...) fits at the frequency given
+            agent.train_freq = saved["train_freq"]
         agent._setup_model()
     except ValueError as error:
         raise SavedFileError(path, f"its settings do not make an agent: {error}") from None
