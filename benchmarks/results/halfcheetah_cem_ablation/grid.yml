@@ -87,3 +87,16 @@ agents:
       regularizer_kwargs: {noise_std: 0.2}
     # Seed 0's episodes 8-10: 1442 (the shipped CEM + DAE: 250); seeds 1-2 say whether it holds.
     seeds: [0, 1, 2]
+  # The same without the regulariser: "CEM + DAE beats CEM" at the shipped CEM settings (issue 47).
+  cem_adam_model:
+    algo: regmpc
+    settings:
+      horizon: 15
+      planner_kwargs: {population_size: 200, n_elites: 20, iterations: 5}
+      dynamics_kwargs: {ensemble_size: 5}
+      n_particles: 5
+      propagation: ts_inf
+      reward_fn: HalfCheetah-v5/upright-shaped
+      model_epochs: 200
+      regularizer: none
+    seeds: [0, 1, 2]
