@@ -103,3 +103,15 @@ def test_the_shaped_upright_cheetah_reward_charges_only_the_tilt_a_step_adds():
     shaped_righting = half_cheetah_shaped_upright_reward(on_its_back, action, rearing)
     righting = shaped_righting - half_cheetah_reward(on_its_back, action, rearing)
     torch.testing.assert_close(righting, torch.full_like(righting, 30.0))
+
+
+def test_the_tilt_shaped_cheetah_reward_takes_its_weight_and_level():
+    from regmpc.common.rewards import half_cheetah_reward, half_cheetah_tilt_shaped_reward
+
+    obs, action, next_obs, _, _ = rollout("HalfCheetah-v5", 20)
+    rearing, on_its_back = obs.clone(), next_obs.clone()
+    rearing[:, 1], on_its_back[:, 1] = 1.5, 3.0
+    cost = half_cheetah_reward(rearing, action, on_its_back) - half_cheetah_tilt_shaped_reward(
+        rearing, action, on_its_back, potential=60.0, level=0.5
+    )
+    torch.testing.assert_close(cost, torch.full_like(cost, 90.0))  # 60 per radian, from 1.0 to 2.5 rad past 0.5

@@ -15,6 +15,7 @@ with other constants than the shipped 20 per rad beyond 1 rad (the environment p
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import pathlib
 import time
@@ -25,22 +26,9 @@ import numpy as np
 import torch
 
 from regmpc import RegularizedMPC
-from regmpc.common.rewards import half_cheetah_reward
+from regmpc.common.rewards import half_cheetah_tilt_shaped_reward
 
 PITCH = 1  # HalfCheetah-v5's observation: qpos[1:] then qvel; obs[1] is the root's rotation about y
-
-
-def shaped_upright_reward(potential: float, level: float) -> Any:
-    """The shaped upright planning reward with its constants: ``potential`` per rad of tilt beyond
-    ``level`` rad that a step adds."""
-
-    def reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
-        def tilt(x: torch.Tensor) -> torch.Tensor:
-            return (x[..., PITCH].abs() - level).clamp(min=0.0)
-
-        return half_cheetah_reward(obs, action, next_obs) - potential * (tilt(next_obs) - tilt(obs))
-
-    return reward
 
 
 def play(agent: RegularizedMPC, env: gym.Env, seed: int) -> dict[str, Any]:
@@ -75,7 +63,9 @@ def main() -> None:
     torch.set_num_threads(args.threads)
     overrides: dict[str, Any] = {}
     if args.tilt_potential is not None:
-        overrides["reward_fn"] = shaped_upright_reward(args.tilt_potential, args.level_pitch)
+        overrides["reward_fn"] = functools.partial(
+            half_cheetah_tilt_shaped_reward, potential=args.tilt_potential, level=args.level_pitch
+        )
     agent = RegularizedMPC.load(args.agent, **overrides)
     env = gym.make("HalfCheetah-v5", max_episode_steps=args.steps)
     episodes = []

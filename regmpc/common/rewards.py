@@ -108,9 +108,20 @@ HALF_CHEETAH_LEVEL_PITCH = 1.0  # rad; seed 1's and 2's running gaits stayed wit
 HALF_CHEETAH_TILT_POTENTIAL = 20.0  # reward per radian of tilt beyond it that a step adds
 
 
+def half_cheetah_tilt_shaped_reward(
+    obs: torch.Tensor,
+    action: torch.Tensor,
+    next_obs: torch.Tensor,
+    potential: float = HALF_CHEETAH_TILT_POTENTIAL,
+    level: float = HALF_CHEETAH_LEVEL_PITCH,
+) -> torch.Tensor:
+    """HalfCheetah-v5's reward less ``potential`` per rad of tilt beyond ``level`` rad that the step adds."""
+    added_tilt = _tilt(next_obs, level) - _tilt(obs, level)
+    return half_cheetah_reward(obs, action, next_obs) - potential * added_tilt
+
+
 def half_cheetah_shaped_upright_reward(obs: torch.Tensor, action: torch.Tensor, next_obs: torch.Tensor) -> torch.Tensor:
-    added_tilt = _tilt(next_obs, HALF_CHEETAH_LEVEL_PITCH) - _tilt(obs, HALF_CHEETAH_LEVEL_PITCH)
-    return half_cheetah_reward(obs, action, next_obs) - HALF_CHEETAH_TILT_POTENTIAL * added_tilt
+    return half_cheetah_tilt_shaped_reward(obs, action, next_obs)
 
 
 # Ant-v5: obs = qpos[2:] (13) + qvel (14) + clipped contact forces (78); obs[0] is z, obs[13] x velocity.

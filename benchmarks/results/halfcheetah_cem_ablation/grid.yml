@@ -75,7 +75,7 @@ agents:
   # settings held CEM back; if not, the planner does.
   cem_dae_adam_model:
     algo: regmpc
-    settings:
+    settings: &adam_model
       horizon: 15
       planner_kwargs: {population_size: 200, n_elites: 20, iterations: 5}
       dynamics_kwargs: {ensemble_size: 5}
@@ -90,13 +90,5 @@ agents:
   # The same without the regulariser: "CEM + DAE beats CEM" at the shipped CEM settings (issue 47).
   cem_adam_model:
     algo: regmpc
-    settings:
-      horizon: 15
-      planner_kwargs: {population_size: 200, n_elites: 20, iterations: 5}
-      dynamics_kwargs: {ensemble_size: 5}
-      n_particles: 5
-      propagation: ts_inf
-      reward_fn: HalfCheetah-v5/upright-shaped
-      model_epochs: 200
-      regularizer: none
+    settings: {<<: *adam_model, regularizer: none}
     seeds: [0, 1, 2]
