@@ -92,3 +92,12 @@ agents:
     algo: regmpc
     settings: {<<: *adam_model, regularizer: none}
     seeds: [0, 1, 2]
+  # The penalty's weight for CEM: alpha 1 was chosen for Adam, whose few local candidates stay near the warm start;
+  # CEM selects 20 of 200 far-spread candidates by the regularised score, and at seed 0 it learned faster without
+  # the DAE (cem_adam_model 2554 against 1442). A quarter of the weight asks whether a lighter penalty keeps the
+  # DAE's benefit without holding CEM back. Chosen on seeds 0-2 only.
+  cem_dae_alpha0.25:
+    algo: regmpc
+    shipped_config: false
+    settings: {<<: *adam_model, reg_weight: 0.25}
+    seeds: [0, 1, 2]
