@@ -172,6 +172,31 @@ def test_a_speed_setting_added_since_keeps_the_runs_one_configuration(campaign, 
     assert "| Pendulum-v1 | adam | 1 |" in table and "earlier settings" not in table
 
 
+def test_settings_a_run_never_reads_keep_it_one_configuration(campaign, tmp_path):
+    out = tmp_path / "copy"
+    shutil.copytree(campaign, out)
+    # adam plans without a regulariser, so a penalty weight is never read, and algo regmpc_adam plans with Adam anyway
+    grid = SMOKE.read_text().replace("regularizer: none,", "regularizer: none, reg_weight: 3.0, planner: adam,")
+    assert "reg_weight: 3.0, planner: adam" in grid
+    (out / "grid.yml").write_text(grid)
+    assert main(["bench", "report", str(out)]) == 0
+    table = (out / "report.md").read_text()
+    assert "| Pendulum-v1 | adam | 1 |" in table and "earlier settings" not in table
+
+
+def test_a_penalty_weight_changed_under_a_regulariser_is_another_configuration(campaign, tmp_path):
+    out = tmp_path / "copy"
+    shutil.copytree(campaign, out)
+    grid = SMOKE.read_text().replace("      horizon: 5\n", "      horizon: 5\n      reg_weight: 3.0\n")
+    assert "reg_weight: 3.0" in grid
+    (out / "grid.yml").write_text(grid)
+    assert main(["bench", "report", str(out)]) == 0
+    table = (out / "report.md").read_text()
+    assert "| Pendulum-v1 | cem_dae (earlier settings) | 1 |" in table
+    assert "| Pendulum-v1 | pets (earlier settings) | 1 |" in table
+    assert "| Pendulum-v1 | adam | 1 |" in table  # its DAE-less runs never read the weight
+
+
 def test_runs_of_two_configs_both_replaced_since_are_not_pooled(campaign, tmp_path):
     older, newer = tmp_path / "older", tmp_path / "newer"
     for folder in (older, newer):

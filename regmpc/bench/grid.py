@@ -191,11 +191,26 @@ def run_record(spec: RunSpec) -> dict[str, Any]:
 SPEED_SETTINGS = ("planning_compile",)
 
 
+# Settings a run without a regulariser never reads: such runs differing only in them ran the same agent.
+REGULARIZER_SETTINGS = ("reg_weight", "reg_weight_warmup", "regularizer_kwargs", "regularizer_epochs")
+
+
 def _comparable(record: dict[str, Any]) -> dict[str, Any]:
+    """``record`` without the settings that do not change what runs: the :data:`SPEED_SETTINGS`, the
+    :data:`REGULARIZER_SETTINGS` under ``regularizer: none``, and a ``planner`` its algorithm plans with anyway
+    (``algo: regmpc`` with ``planner: cem``)."""
     settings = record.get("settings")
     if not isinstance(settings, dict):
         return record
-    return {**record, "settings": {key: value for key, value in settings.items() if key not in SPEED_SETTINGS}}
+    from regmpc.zoo import zoo_algorithms
+
+    unused = set(SPEED_SETTINGS)
+    if settings.get("regularizer") == "none":
+        unused.update(REGULARIZER_SETTINGS)
+    algorithm = zoo_algorithms().get(record.get("algo"))  # type: ignore[arg-type]
+    if algorithm is not None and settings.get("planner") == algorithm[1]:
+        unused.add("planner")
+    return {**record, "settings": {key: value for key, value in settings.items() if key not in unused}}
 
 
 def configuration(recorded: dict[str, Any]) -> dict[str, Any]:
