@@ -50,11 +50,13 @@ regmpc/Pusher7DoF-v1: &pusher7dof  # 100 episodes of 150 steps
 regmpc/Pusher7DoF-v0: *pusher7dof  # PETS's XML, whose object cannot be pushed (the committed v0 results)
 
 # HalfCheetah-v5 plans on what the shipped Adam config plans on (zoo_configs/regmpc_adam.yml): PETS's ensemble
-# of 5 with 5 TS-infinity particles, 15 steps ahead, the shaped planning reward, 200 epochs, alpha 1.0, DAE
-# noise 0.2; the population cut to 200 x 20 elites so a step costs what the paper's 500 x 1 network x 30 steps
-# did. The paper's Table 3 row (500/50 x 5, horizon 30, one network, 100 epochs, alpha 2.0, noise 0.1) learned
-# 250 [32, 608] over episodes 8-10 at seeds 0-2, these settings 1442, 2571 and 1484
-# (benchmarks/grids/halfcheetah_cem_ablation.yml, cem_dae_adam_model; BENCHMARKS.md).
+# of 5 with 5 TS-infinity particles, 15 steps ahead, the shaped planning reward, 200 epochs, DAE noise 0.2; the
+# population cut to 200 x 20 elites so a step costs what the paper's 500 x 1 network x 30 steps did. Alpha is a
+# quarter of Adam's: CEM picks 20 of 200 far-spread candidates by the regularised score, a stronger pull to the
+# data than Adam's local steps, and at Adam's alpha 1 the DAE held CEM back (episodes 8-10 at seeds 0-2: 1832
+# against 2900 without the DAE; at 0.25: 3005, 3554 and 2854). The paper's Table 3 row (500/50 x 5, horizon 30,
+# one network, 100 epochs, alpha 2.0, noise 0.1) learned 250 (benchmarks/grids/halfcheetah_cem_ablation.yml,
+# cem_dae_alpha0.25; BENCHMARKS.md).
 HalfCheetah-v5:              # 300 episodes of 1000 steps
   n_timesteps: !!float 3e5
   policy: MlpPolicy
@@ -63,7 +65,7 @@ HalfCheetah-v5:              # 300 episodes of 1000 steps
   planner_kwargs: {population_size: 200, n_elites: 20, iterations: 5}
   regularizer_kwargs: {noise_std: 0.2}
   model_epochs: 200
-  reg_weight: 1.0
+  reg_weight: 0.25
   dynamics_kwargs: {ensemble_size: 5}
   n_particles: 5
   propagation: ts_inf
