@@ -16,7 +16,7 @@ HALFCHEETAH = [
 CLAIMS = {
     "halfcheetah_dae": (
         [*HALFCHEETAH, RESULTS / "halfcheetah_cem_ablation"],
-        ["adam_dae", "adam", "cem_dae", "cem", "cem_dae (earlier settings)", "cem (earlier settings)"],
+        ["adam_dae", "adam", "cem_dae", "cem", "cem_dae (earlier settings)", "cem (earlier settings)", "cem_dae_adam_model"],
         ["HalfCheetah-v5"],
     ),
     "halfcheetah_model_free": (

@@ -85,9 +85,10 @@ agents:
       model_epochs: 200
       reg_weight: 1.0
       regularizer_kwargs: {noise_std: 0.2}
-    # Seed 0's episodes 8-10: 1442 (the shipped CEM + DAE: 250); seeds 1-2 say whether it holds.
+    # Episodes 8-10 at seeds 0-2: 1442, 2571, 1484 (the Table 3 row: 250); shipped since 0.7.0.
     seeds: [0, 1, 2]
-  # The same without the regulariser: "CEM + DAE beats CEM" at the shipped CEM settings (issue 47).
+  # The same without the regulariser: "CEM + DAE beats CEM" at the shipped CEM settings (issue 47). Episodes 8-10
+  # at seeds 0-2: 2554, 3013, 3134: at alpha 1 the DAE holds CEM back.
   cem_adam_model:
     algo: regmpc
     settings: {<<: *adam_model, regularizer: none}
@@ -95,7 +96,7 @@ agents:
   # The penalty's weight for CEM: alpha 1 was chosen for Adam, whose few local candidates stay near the warm start;
   # CEM selects 20 of 200 far-spread candidates by the regularised score, and at seed 0 it learned faster without
   # the DAE (cem_adam_model 2554 against 1442). A quarter of the weight asks whether a lighter penalty keeps the
-  # DAE's benefit without holding CEM back. Chosen on seeds 0-2 only.
+  # DAE's benefit without holding CEM back. Chosen on seeds 0-2 only. Seed 0: 3005 (seeds 1-2 not run yet).
   cem_dae_alpha0.25:
     algo: regmpc
     shipped_config: false
