@@ -161,37 +161,32 @@ def test_a_report_of_named_agents_lists_the_new_config_missing_and_the_earlier_r
     assert "settings the grid no longer gives (1; rows marked 'earlier settings', delete their folders to rerun): " in table
 
 
-def test_a_speed_setting_added_since_keeps_the_runs_one_configuration(campaign, tmp_path):
+def report_under_changed_grid(campaign: pathlib.Path, tmp_path: pathlib.Path, old: str, new: str) -> str:
+    """The report of a copy of the smoke campaign whose grid has ``old`` replaced by ``new``."""
     out = tmp_path / "copy"
     shutil.copytree(campaign, out)
-    grid = SMOKE.read_text().replace("n_restarts: 2}}", "n_restarts: 2}, planning_compile: true}")
-    assert "planning_compile" in grid
+    grid = SMOKE.read_text().replace(old, new)
+    assert new in grid
     (out / "grid.yml").write_text(grid)
     assert main(["bench", "report", str(out)]) == 0
-    table = (out / "report.md").read_text()
+    return (out / "report.md").read_text()
+
+
+def test_a_speed_setting_added_since_keeps_the_runs_one_configuration(campaign, tmp_path):
+    table = report_under_changed_grid(campaign, tmp_path, "n_restarts: 2}}", "n_restarts: 2}, planning_compile: true}")
     assert "| Pendulum-v1 | adam | 1 |" in table and "earlier settings" not in table
 
 
 def test_settings_a_run_never_reads_keep_it_one_configuration(campaign, tmp_path):
-    out = tmp_path / "copy"
-    shutil.copytree(campaign, out)
     # adam plans without a regulariser, so a penalty weight is never read, and algo regmpc_adam plans with Adam anyway
-    grid = SMOKE.read_text().replace("regularizer: none,", "regularizer: none, reg_weight: 3.0, planner: adam,")
-    assert "reg_weight: 3.0, planner: adam" in grid
-    (out / "grid.yml").write_text(grid)
-    assert main(["bench", "report", str(out)]) == 0
-    table = (out / "report.md").read_text()
+    table = report_under_changed_grid(
+        campaign, tmp_path, "regularizer: none,", "regularizer: none, reg_weight: 3.0, planner: adam,"
+    )
     assert "| Pendulum-v1 | adam | 1 |" in table and "earlier settings" not in table
 
 
 def test_a_penalty_weight_changed_under_a_regulariser_is_another_configuration(campaign, tmp_path):
-    out = tmp_path / "copy"
-    shutil.copytree(campaign, out)
-    grid = SMOKE.read_text().replace("      horizon: 5\n", "      horizon: 5\n      reg_weight: 3.0\n")
-    assert "reg_weight: 3.0" in grid
-    (out / "grid.yml").write_text(grid)
-    assert main(["bench", "report", str(out)]) == 0
-    table = (out / "report.md").read_text()
+    table = report_under_changed_grid(campaign, tmp_path, "      horizon: 5\n", "      horizon: 5\n      reg_weight: 3.0\n")
     assert "| Pendulum-v1 | cem_dae (earlier settings) | 1 |" in table
     assert "| Pendulum-v1 | pets (earlier settings) | 1 |" in table
     assert "| Pendulum-v1 | adam | 1 |" in table  # its DAE-less runs never read the weight
