@@ -185,11 +185,18 @@ def test_settings_a_run_never_reads_keep_it_one_configuration(campaign, tmp_path
     assert "| Pendulum-v1 | adam | 1 |" in table and "earlier settings" not in table
 
 
+def test_a_planner_written_out_as_its_algorithms_own_keeps_the_runs_one_configuration(campaign, tmp_path):
+    # without the shipped entry (which names planner: cem) the grid's settings leave the planner to algo regmpc
+    shipped_off = "    algo: regmpc\n    shipped_config: false\n"
+    table = report_under_changed_grid(campaign, tmp_path, "    algo: regmpc\n", shipped_off)
+    assert "| Pendulum-v1 | cem_dae | 1 |" in table and "earlier settings" not in table
+
+
 def test_a_penalty_weight_changed_under_a_regulariser_is_another_configuration(campaign, tmp_path):
     table = report_under_changed_grid(campaign, tmp_path, "      horizon: 5\n", "      horizon: 5\n      reg_weight: 3.0\n")
     assert "| Pendulum-v1 | cem_dae (earlier settings) | 1 |" in table
-    assert "| Pendulum-v1 | pets (earlier settings) | 1 |" in table
-    assert "| Pendulum-v1 | adam | 1 |" in table  # its DAE-less runs never read the weight
+    # adam's regularizer: none and PETS's default (no regulariser) never read the weight
+    assert "| Pendulum-v1 | adam | 1 |" in table and "| Pendulum-v1 | pets | 1 |" in table
 
 
 def test_runs_of_two_configs_both_replaced_since_are_not_pooled(campaign, tmp_path):

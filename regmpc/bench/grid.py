@@ -197,19 +197,24 @@ REGULARIZER_SETTINGS = ("reg_weight", "reg_weight_warmup", "regularizer_kwargs",
 
 def _comparable(record: dict[str, Any]) -> dict[str, Any]:
     """``record`` without the settings that do not change what runs: the :data:`SPEED_SETTINGS`, the
-    :data:`REGULARIZER_SETTINGS` under ``regularizer: none``, and a ``planner`` its algorithm plans with anyway
-    (``algo: regmpc`` with ``planner: cem``)."""
+    :data:`REGULARIZER_SETTINGS` of an agent without a regulariser (``regularizer: none``, or PETS's default), and a
+    ``planner`` its algorithm plans with anyway (``algo: regmpc`` with ``planner: cem``)."""
     settings = record.get("settings")
     if not isinstance(settings, dict):
         return record
+    from regmpc.common.parts import accepted_keywords
+    from regmpc.models.registry import REGULARIZERS
     from regmpc.zoo import zoo_algorithms
 
     unused = set(SPEED_SETTINGS)
-    if settings.get("regularizer") == "none":
-        unused.update(REGULARIZER_SETTINGS)
     algorithm = zoo_algorithms().get(record.get("algo"))  # type: ignore[arg-type]
-    if algorithm is not None and settings.get("planner") == algorithm[1]:
-        unused.add("planner")
+    if algorithm is not None:
+        cls, planner = algorithm
+        if settings.get("planner") == planner:
+            unused.add("planner")
+        regularizer = settings.get("regularizer", accepted_keywords(cls)["regularizer"])
+        if regularizer in REGULARIZERS and REGULARIZERS[regularizer] is None:
+            unused.update(REGULARIZER_SETTINGS)
     return {**record, "settings": {key: value for key, value in settings.items() if key not in unused}}
 
 
