@@ -1,5 +1,6 @@
 """Small settings for fast tests, for any planner."""
 
+import pathlib
 from typing import Any
 
 import gymnasium as gym
@@ -52,3 +53,12 @@ def build_and_unpack_wheel(folder):
     site = folder / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(site), str(wheel)], check=True)
     return wheel, site
+
+
+# The smallest grid with every agent kind: `regmpc bench run`'s and `regmpc bench report`'s tests run it once.
+SMOKE = pathlib.Path(__file__).parent.parent / "benchmarks" / "grids" / "smoke.yml"
+
+
+def bench_results(out: pathlib.Path) -> dict[str, int]:
+    """Each complete run's folder under ``out`` (task/agent/seedN) and its result.json's modification time (ns)."""
+    return {str(path.parent.relative_to(out)): path.stat().st_mtime_ns for path in out.glob("*/*/seed*/result.json")}
