@@ -1,3 +1,3 @@
 """The package version (also written into every saved agent)."""
 
-__version__ = "0.8.0"
+__version__ = "0.8.1"

@@ -238,7 +238,7 @@ def cpu_model() -> str:
 def machine(threads: int) -> dict[str, Any]:
     """What a run's minutes depend on besides its settings: the CPU (its model, the vector
     instructions torch uses on it) and the precisions ``planning_dtype="auto"`` and ``fit_dtype="auto"``
-    resolve to there (bfloat16 only with AMX or AVX512-BF16), so timings from two machines are told apart."""
+    resolve to there (bfloat16 only with AMX or an AMD CPU's AVX512-BF16), so timings from two machines are told apart."""
     return {
         "processor": platform.processor() or platform.machine(),
         "cpu_model": cpu_model(),

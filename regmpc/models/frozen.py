@@ -23,17 +23,26 @@ from torch import nn
 from regmpc.common.cpu import cpuinfo_field
 
 PLANNING_DTYPES = ("auto", "float32", "bfloat16")
-_CPU_BF16_FLAGS = ("amx_bf16", "avx512_bf16")
 
 
 @functools.cache
 def _cpu_bfloat16_unit() -> str | None:
-    """Which of this CPU's units multiplies bfloat16 matrices ("amx_bf16" before "avx512_bf16"; Linux
-    flags), None when it has neither (or torch has no oneDNN)."""
+    """Which of this CPU's units multiplies bfloat16 matrices faster than float32 ("amx_bf16" before
+    "avx512_bf16"; Linux flags), None when it has neither (or torch has no oneDNN).
+
+    AVX512-BF16 counts on AMD CPUs only: on AMD EPYCs its products ran 2.0x float32's, on an Intel Xeon
+    without AMX (a 5th-generation Xeon whose hypervisor hides AMX) oneDNN's AVX512-BF16 kernels ran at
+    0.26-0.58x float32's at every size the planners and fits use (benchmarks/LOG.md, "bfloat16 on an Intel
+    Xeon without AMX").
+    """
     flags = (cpuinfo_field("flags") or "").split()
     if not torch.backends.mkldnn.is_available():
         return None
-    return next((flag for flag in _CPU_BF16_FLAGS if flag in flags), None)
+    if "amx_bf16" in flags:
+        return "amx_bf16"
+    if "avx512_bf16" in flags and cpuinfo_field("vendor_id") == "AuthenticAMD":
+        return "avx512_bf16"
+    return None
 
 
 @dataclass(frozen=True)
@@ -75,7 +84,7 @@ def check_dtype_name(setting: str, name: str) -> None:
 
 def resolve_planning_dtype(name: str, device: torch.device | str, compiled: bool = False) -> Precision:
     """The precision planning rollouts run in: ``"auto"`` is bfloat16 on a CPU with AMX or
-    AVX512-BF16 (for batches large enough to gain, :data:`CPU_AUTO` with AMX, :data:`CPU_AUTO_AVX512_BF16`
+    an AMD CPU's AVX512-BF16 (for batches large enough to gain, :data:`CPU_AUTO` with AMX, :data:`CPU_AUTO_AVX512_BF16`
     without) and on a CUDA device with bfloat16 support, float32 elsewhere; ``"bfloat16"`` is bfloat16
     for every batch. ``compiled``: the rollouts autograd records are compiled (``planning_compile``), which
     fuses the casts into the kernels around the products, so without AMX those go bfloat16 from any batch
@@ -87,10 +96,12 @@ def resolve_planning_dtype(name: str, device: torch.device | str, compiled: bool
     device = torch.device(device)
     if name == "bfloat16" and device.type == "cpu" and _cpu_bfloat16_unit() is None:
         # oneDNN emulates bfloat16 products without AMX or AVX512-BF16: 2.9 against 54 GFLOPS in
-        # float32 on an AVX2 AMD EPYC (benchmarks/LOG.md, "Planning in bfloat16").
+        # float32 on an AVX2 AMD EPYC (benchmarks/LOG.md, "Planning in bfloat16"); an Intel CPU's
+        # AVX512-BF16 without AMX ran at 0.26-0.58x float32's.
         warnings.warn(
-            "planning_dtype='bfloat16' on a CPU without AMX or AVX512-BF16: bfloat16 matrix products are "
-            "emulated here and run many times slower than float32; planning_dtype='auto' plans in float32 on it.",
+            "planning_dtype='bfloat16' on a CPU without AMX, and without an AMD CPU's AVX512-BF16: bfloat16 "
+            "matrix products run slower than float32 here (emulated without AVX512-BF16, 0.3-0.6x float32's "
+            "with an Intel CPU's); planning_dtype='auto' plans in float32 on it.",
             UserWarning,
             stacklevel=2,
         )
@@ -106,8 +117,8 @@ def resolve_planning_dtype(name: str, device: torch.device | str, compiled: bool
 
 
 def bfloat16_is_fast(device: torch.device | str) -> bool:
-    """Whether ``device`` multiplies bfloat16 matrices in hardware: a CPU with AMX or AVX512-BF16, a
-    CUDA device that supports bfloat16 (what ``"auto"`` dtypes choose bfloat16 on)."""
+    """Whether ``device`` multiplies bfloat16 matrices in hardware faster than float32: a CPU with AMX or an AMD CPU's
+    AVX512-BF16, a CUDA device that supports bfloat16 (what ``"auto"`` dtypes choose bfloat16 on)."""
     device = torch.device(device)
     if device.type == "cuda":
         return torch.cuda.is_available() and torch.cuda.is_bf16_supported()

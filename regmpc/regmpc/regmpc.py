@@ -79,7 +79,7 @@ class RegularizedMPC(LiveSettings, AgentSetup, AgentArchive, ShippedConfigs, Tra
         summed over the horizon, which grows where an ensemble's members disagree. Needs ``n_particles >= 2`` and
         "ts_inf" or "ts1". 0 (the default, the paper): none.
     :param planning_dtype: what the planning rollouts' networks compute in: "auto" (bfloat16 on a CPU
-        with AMX or AVX512-BF16 and on a CUDA device with bfloat16, else float32), "float32" or
+        with AMX or an AMD CPU's AVX512-BF16 and on a CUDA device with bfloat16, else float32), "float32" or
         "bfloat16". Only the hidden layers change: states, rewards, penalties and the planner's
         statistics stay float32. The recurrent model plans in float32.
     :param fit_dtype: what the fits' matrix products compute in: "auto" (bfloat16 where ``planning_dtype="auto"``

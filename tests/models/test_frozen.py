@@ -116,11 +116,30 @@ def test_auto_follows_the_cpus_bfloat16_unit_and_emulated_bfloat16_is_warned_abo
         assert resolve_planning_dtype("bfloat16", "cpu") == BFLOAT16
         assert resolve_planning_dtype("auto", "cpu") == auto
     messages = [str(warning.message) for warning in caught]
-    assert len(messages) == (0 if unit else 1) and all("without AMX or AVX512-BF16" in m for m in messages)
+    assert len(messages) == (0 if unit else 1) and all("run slower than float32 here" in m for m in messages)
     # A compiled rollout fuses the casts: without AMX its autograd calls go bfloat16 from any batch.
     compiled = resolve_planning_dtype("auto", "cpu", compiled=True)
     assert compiled.min_rows_autograd == (0 if unit == "avx512_bf16" else auto.min_rows_autograd)
     assert (compiled.dtype, compiled.min_rows) == (auto.dtype, auto.min_rows)
+
+
+@pytest.mark.parametrize(
+    "vendor, flags, unit",
+    [
+        ("GenuineIntel", "avx2 avx512f amx_bf16 avx512_bf16", "amx_bf16"),
+        ("AuthenticAMD", "avx2 avx512f avx512_bf16", "avx512_bf16"),
+        ("GenuineIntel", "avx2 avx512f avx512_bf16 avx512_fp16", None),  # measured slower than float32 there
+        ("AuthenticAMD", "avx2", None),
+    ],
+)
+def test_bfloat16_counts_as_fast_with_amx_or_an_amd_cpus_avx512_bf16(monkeypatch, vendor, flags, unit):
+    monkeypatch.setattr(frozen, "cpuinfo_field", {"vendor_id": vendor, "flags": flags}.get)
+    frozen._cpu_bfloat16_unit.cache_clear()
+    try:
+        assert frozen._cpu_bfloat16_unit() == (unit if torch.backends.mkldnn.is_available() else None)
+        assert frozen.bfloat16_is_fast("cpu") == (frozen._cpu_bfloat16_unit() is not None)
+    finally:
+        frozen._cpu_bfloat16_unit.cache_clear()
 
 
 def test_auto_computes_small_batches_in_float32():
