@@ -82,3 +82,38 @@ def test_the_bonus_is_checked_saved_and_changes_live(tmp_path):
     loaded.exploration_bonus = 2.0
     assert loaded.policy.settings.exploration_bonus == 2.0
     assert RegularizedMPC("Pendulum-v1", **TINY_AGENT).exploration_bonus == 0.0  # the paper: none
+
+
+def test_the_return_std_bonus_is_the_particles_return_spread_and_has_a_gradient_where_they_agree():
+    states = torch.zeros(1, 4, 3, 1)  # 2 candidates x 2 particles, 2 predicted steps
+    rewards = torch.tensor([[[1.0, 1.0], [1.0, 1.0], [0.0, 1.0], [2.0, 3.0]]])  # returns 2, 2 | 1, 5
+
+    class Rollout(FixedRollout):
+        def __call__(self, actions: torch.Tensor) -> tuple[torch.Tensor, dict[str, Any]]:
+            returns, info = super().__call__(actions)
+            return returns, {**info, "rewards": rewards * actions.mean()}
+
+    actions = torch.ones(1, 2, 2, 1, requires_grad=True)
+    bonus, info = ParticleObjective(Rollout(states), 2, 0.5, spread_measure="return_std")(actions)
+    # Candidate 1's particles agree (spread 0, clamped to 1e-6); candidate 2's return 1 and 5: std 2.
+    torch.testing.assert_close(bonus.detach(), torch.tensor([[1.0, 1.0 + 0.5 * 2.0]]), atol=1e-5, rtol=0)
+    torch.testing.assert_close(info["spread"].detach(), torch.tensor([[1e-6, 2.0]]), atol=1e-5, rtol=0)
+    bonus.sum().backward()
+    assert actions.grad is not None and torch.isfinite(actions.grad).all()
+    with pytest.raises(ValueError, match="spread_measure must be one of"):
+        ParticleObjective(Rollout(states), 2, 0.5, spread_measure="novelty")
+
+
+def test_the_measure_is_checked_saved_and_changes_live(tmp_path):
+    with pytest.raises(ValueError, match=r"exploration_measure must be one of \('state_spread', 'return_std'\)"):
+        RegularizedMPC("Pendulum-v1", **{**TINY_AGENT, **ENSEMBLE}, exploration_measure="novelty")
+    settings = {**TINY_AGENT, **ENSEMBLE, "exploration_bonus": 1.0, "exploration_measure": "return_std"}
+    agent = RegularizedMPC("Pendulum-v1", **settings)
+    agent.save(tmp_path / "a")
+    loaded = RegularizedMPC.load(tmp_path / "a.zip")
+    assert loaded.policy.settings.exploration_measure == "return_std"
+    objective = loaded.policy.objective(torch.zeros(1, 3), exploring=True)
+    assert isinstance(objective, ParticleObjective) and objective.spread_measure == "return_std"
+    loaded.exploration_measure = "state_spread"
+    assert loaded.policy.objective(torch.zeros(1, 3), exploring=True).spread_measure == "state_spread"  # type: ignore[union-attr]
+    assert RegularizedMPC("Pendulum-v1", **TINY_AGENT).exploration_measure == "state_spread"

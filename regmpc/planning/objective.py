@@ -165,19 +165,26 @@ def compiled_rollout(objective: TrajectoryObjective, actions: torch.Tensor) -> t
         return objective.rollout(actions)
 
 
+SPREAD_MEASURES = ("state_spread", "return_std")  # what an exploration bonus rewards the spread of
+
+
 class ParticleObjective:
     """Average return over ``n_particles`` propagated copies of every candidate (PETS).
 
     Wraps an objective whose step function treats each run of ``n_particles`` consecutive rows as
     the particles of one candidate; returns, rewards, observations and penalties are averaged.
 
-    :param spread_bonus: adds ``spread_bonus`` times the particles' spread to every return: the sum over
-        the horizon's predicted states of their variance across a candidate's particles, averaged over
-        the observation's entries, each in units of ``spread_scale`` (O,) (None: the observation's own
-        units), each state weighted by the share of particles that have not terminated before it. Under
-        TS-inf or TS-1 an ensemble's particles spread where its members disagree, so the bonus rewards
-        plans into what the model does not know (optimism, for exploration); the reported rewards are
-        the model's alone, the spread (B, N) is info's ``spread``.
+    :param spread_bonus: adds ``spread_bonus`` times the particles' spread to every return. Under TS-inf or
+        TS-1 an ensemble's particles spread where its members disagree, so the bonus rewards plans into what
+        the model does not know (optimism, for exploration); the reported rewards are the model's alone, the
+        spread (B, N) is info's ``spread``.
+    :param spread_scale: (O,) the units of the states' spread (None: the observation's own units).
+    :param spread_measure: what spreads. "state_spread": the sum over the horizon's predicted states of their
+        variance across a candidate's particles, averaged over the observation's entries, each in units of
+        ``spread_scale``, each state weighted by the share of particles that have not terminated before it.
+        "return_std": the standard deviation across a candidate's particles of their predicted returns (the
+        rewards without the penalty, in reward units), so the bonus is an upper confidence bound on the return:
+        it rewards what the members disagree a plan would earn, not any novelty.
     """
 
     def __init__(
@@ -186,9 +193,12 @@ class ParticleObjective:
         n_particles: int,
         spread_bonus: float = 0.0,
         spread_scale: torch.Tensor | None = None,
+        spread_measure: str = "state_spread",
     ) -> None:
+        if spread_measure not in SPREAD_MEASURES:
+            raise ValueError(f"spread_measure must be one of {SPREAD_MEASURES}, got {spread_measure!r:.100}.")
         self.inner, self.n_particles = inner, n_particles
-        self.spread_bonus, self.spread_scale = spread_bonus, spread_scale
+        self.spread_bonus, self.spread_scale, self.spread_measure = spread_bonus, spread_scale, spread_measure
 
     @property
     def compiles_recorded_calls(self) -> bool:
@@ -207,14 +217,21 @@ class ParticleObjective:
         averaged = {key: average(value) for key, value in info.items()}
         mean_returns = by_particle(returns).mean(2)
         if self.spread_bonus:
-            states = by_particle(info["observations"])[:, :, :, 1:]  # (B, N, P, H, O): the predicted ones
-            if self.spread_scale is not None:
-                states = states / self.spread_scale
-            spread = states.var(dim=2, unbiased=False).mean(-1)  # (B, N, H)
-            alive = averaged.get("alive")
-            if alive is not None:  # a state counts for the share of particles still alive there
-                spread = spread * alive
-            spread = spread.sum(-1)
+            if self.spread_measure == "return_std":
+                # Clamped so that a candidate whose particles agree has a zero gradient, not 0 / 0.
+                spread = by_particle(info["rewards"]).sum(-1).var(dim=2, unbiased=False).clamp_min(1e-12).sqrt()
+            else:
+                spread = self._state_spread(by_particle(info["observations"]), averaged.get("alive"))
             mean_returns = mean_returns + self.spread_bonus * spread
             averaged["spread"] = spread
         return mean_returns, averaged
+
+    def _state_spread(self, observations: torch.Tensor, alive: torch.Tensor | None) -> torch.Tensor:
+        """(B, N) "state_spread" of particles' observations (B, N, P, H + 1, O) and their share alive (B, N, H)."""
+        states = observations[:, :, :, 1:]  # the predicted ones
+        if self.spread_scale is not None:
+            states = states / self.spread_scale
+        spread = states.var(dim=2, unbiased=False).mean(-1)  # (B, N, H)
+        if alive is not None:  # a state counts for the share of particles still alive there
+            spread = spread * alive
+        return spread.sum(-1)

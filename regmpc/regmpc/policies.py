@@ -28,7 +28,7 @@ from regmpc.models import Dynamics, WindowRegularizer, make_dynamics, make_regul
 from regmpc.models.frozen import check_dtype_name, resolve_planning_dtype
 from regmpc.models.training import resolve_fit_dtype
 from regmpc.planning import Objective, Planner, TrajectoryObjective, make_planner
-from regmpc.planning.objective import ParticleObjective
+from regmpc.planning.objective import SPREAD_MEASURES, ParticleObjective
 from regmpc.regmpc.plan_state import PlanState, PlanStateLayout
 
 
@@ -62,6 +62,7 @@ class MPCSettings:
     fit_dtype: str = "auto"
     planning_compile: bool = False
     exploration_bonus: float = 0.0
+    exploration_measure: str = "state_spread"
     reward_fn: RewardFn | None = field(default=None, compare=False)
     termination_fn: TerminationFn | None = field(default=None, compare=False)
 
@@ -75,6 +76,11 @@ class MPCSettings:
                 f"exploration_bonus rewards the spread of a candidate's particles, which needs n_particles >= 2 and "
                 f"propagation 'ts_inf' or 'ts1' (got n_particles={self.n_particles}, propagation={self.propagation!r}); "
                 "use an ensemble, e.g. dynamics_kwargs={'ensemble_size': 5}, n_particles=5, propagation='ts_inf'."
+            )
+        if self.exploration_measure not in SPREAD_MEASURES:
+            raise ValueError(
+                f"exploration_measure must be one of {SPREAD_MEASURES} (what exploration_bonus rewards the spread of), "
+                f"got {self.exploration_measure!r:.100}."
             )
         for name in ("planner", "regularizer", "dynamics", "propagation"):
             if not isinstance(getattr(self, name), str):
@@ -93,7 +99,7 @@ class MPCSettings:
 
 
 # The settings a built policy reads at every planning step: changing them on a built agent takes effect.
-LIVE_SETTINGS = ("reg_weight", "n_particles", "propagation", "exploration_bonus")
+LIVE_SETTINGS = ("reg_weight", "n_particles", "propagation", "exploration_bonus", "exploration_measure")
 
 Result = TypeVar("Result")
 _ONE_AT_A_TIME = threading.RLock()
@@ -240,7 +246,8 @@ class MPCPolicy(BasePolicy):
         if settings.n_particles == 1:
             return objective
         bonus = settings.exploration_bonus if exploring else 0.0
-        return ParticleObjective(objective, settings.n_particles, bonus, getattr(self.dynamics, "observation_std", None))
+        scale = getattr(self.dynamics, "observation_std", None)
+        return ParticleObjective(objective, settings.n_particles, bonus, scale, settings.exploration_measure)
 
     @one_at_a_time
     @flush_denormals()

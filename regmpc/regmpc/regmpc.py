@@ -78,6 +78,9 @@ class RegularizedMPC(LiveSettings, AgentSetup, AgentArchive, ShippedConfigs, Tra
         candidate's particles of each predicted state in units of the data's spread, averaged over entries and
         summed over the horizon, which grows where an ensemble's members disagree. Needs ``n_particles >= 2`` and
         "ts_inf" or "ts1". 0 (the default, the paper): none.
+    :param exploration_measure: what ``exploration_bonus`` rewards the spread of: "state_spread" (the default,
+        above) or "return_std", the standard deviation of the particles' predicted returns (reward units, without
+        the penalty): an upper confidence bound on what the plan earns.
     :param planning_dtype: what the planning rollouts' networks compute in: "auto" (bfloat16 on a CPU
         with AMX or an AMD CPU's AVX512-BF16 and on a CUDA device with bfloat16, else float32), "float32" or
         "bfloat16". Only the hidden layers change: states, rewards, penalties and the planner's
@@ -142,6 +145,7 @@ class RegularizedMPC(LiveSettings, AgentSetup, AgentArchive, ShippedConfigs, Tra
         n_particles: int = 1,
         propagation: str = "expectation",
         exploration_bonus: float = 0.0,
+        exploration_measure: str = "state_spread",
         planning_dtype: str = "auto",
         fit_dtype: str = "auto",
         planning_compile: bool = False,
@@ -190,6 +194,7 @@ class RegularizedMPC(LiveSettings, AgentSetup, AgentArchive, ShippedConfigs, Tra
             fit_dtype,
             planning_compile,
             exploration_bonus,
+            exploration_measure,
         )
         if train_freq is not None:
             train_freq = checked_train_freq(train_freq)
@@ -244,7 +249,8 @@ class RegularizedMPC(LiveSettings, AgentSetup, AgentArchive, ShippedConfigs, Tra
         self.regularizer, self.reg_weight, self.regularizer_kwargs = regularizer, reg_weight, regularizer_kwargs
         self.dynamics, self.dynamics_kwargs = dynamics, dynamics_kwargs
         self.n_particles, self.propagation, self.planning_dtype = n_particles, propagation, planning_dtype
-        self.fit_dtype, self.planning_compile, self.exploration_bonus = fit_dtype, planning_compile, exploration_bonus
+        self.fit_dtype, self.planning_compile = fit_dtype, planning_compile
+        self.exploration_bonus, self.exploration_measure = exploration_bonus, exploration_measure
         self.model_epochs, self.regularizer_epochs, self.model_val_fraction = (
             model_epochs,
             regularizer_epochs,
