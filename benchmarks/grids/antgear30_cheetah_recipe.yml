@@ -27,3 +27,10 @@ agents:
     algo: regmpc
     settings: {<<: *recipe, regularizer: none}
     seeds: [0]
+  # Optimism in reward units: training plans are scored by the particles' mean return plus one standard
+  # deviation of their returns across the ensemble's members (exploration_measure: return_std), so a plan the
+  # members disagree would move the ant forward is tried; the control cost still charges flailing.
+  cem_dae_ens5_h15_forward_ucb1:
+    algo: regmpc
+    settings: {<<: *recipe, exploration_bonus: 1.0, exploration_measure: return_std}
+    seeds: [0]
