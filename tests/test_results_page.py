@@ -121,3 +121,22 @@ def test_the_200_step_rows_quote_the_regenerated_last_20_episodes_and_finals(tmp
     rows = {line.split("|")[1].strip(): line for line in section.splitlines() if line.startswith("| ")}
     for agent, last_20 in later.items():
         assert f"| {last_20} | {finals[agent]} |" in rows[agent], agent
+
+
+def test_the_held_out_rows_are_the_regenerated_report(tmp_path):
+    markdown = report([RESULTS / "halfcheetah_heldout"], tmp_path, tasks=["HalfCheetah-v5"]).read_text()
+    rows = table_rows(markdown, 8)
+    assert {parts[1] for parts in rows} == {"adam_dae", "cem_dae"}
+    page = (ROOT / "BENCHMARKS.md").read_text()
+    for _, agent, seeds, _, first, late, final, _ in rows:
+        assert f"| {agent} | {seeds} | {first} | {late} | {final} |" in page, agent
+
+
+def test_the_ant_50k_rows_are_the_regenerated_returns_and_velocities(tmp_path):
+    markdown = report([RESULTS / "antgear30_50k"], tmp_path, agents=["sac", "td3"], tasks=["regmpc/AntGear30-v5"]).read_text()
+    later = {parts[1]: parts[4:7] for parts in table_rows(markdown, 7)}
+    velocity = {parts[1]: parts[4:6] for parts in table_rows(markdown, 6)}
+    finals = {parts[1]: parts[6] for parts in table_rows(markdown, 8)}
+    page = (ROOT / "BENCHMARKS.md").read_text()
+    for agent in ("sac", "td3"):
+        assert f"| {agent} | 3 | " + " | ".join([*later[agent], *velocity[agent], finals[agent]]) + " |" in page, agent

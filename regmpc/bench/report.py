@@ -114,29 +114,41 @@ def read_runs(out: pathlib.Path, grid: Sequence[RunSpec] = ()) -> dict[tuple[str
     return groups
 
 
-def velocity_table(groups: dict[tuple[str, str], list[dict[str, Any]]]) -> list[str]:
-    """Lines of a table of the torso's mean forward velocity over episodes 8-10 for the groups whose runs
-    all recorded it (MuJoCo locomotion: it shows walking whatever reward was paid); none without such groups."""
-    rows = []
-    for (task, agent), runs in sorted(groups.items()):
-        velocities = [run.get("forward_velocity") for run in runs]
-        if all(velocity is not None and len(velocity) >= 10 for velocity in velocities):
-            late = np.array([np.mean(velocity[7:10]) for velocity in velocities])  # type: ignore[index]
-            rows.append(f"| {task} | {agent} | {len(runs)} | {cell(interval(late), 2)} |")
-    if not rows:
-        return []
-    return [
-        "",
-        "Mean forward velocity of the torso (m/s), episodes 8-10:",
-        "",
-        "| task | agent | seeds | eps 8-10 |",
-        "|---|---|---|---|",
-        *rows,
-    ]
-
-
 LONG_RUN_EPISODES = 20  # from this many training episodes a run's later windows are tabulated
 LATER_WINDOWS = ((21, 25), (46, 50))  # first and last episodes, counted from 1: BRO's and DroQ's step budgets
+
+
+def velocity_table(groups: dict[tuple[str, str], list[dict[str, Any]]]) -> list[str]:
+    """Lines of a table of the torso's mean forward velocity over episodes 8-10 for the groups whose runs
+    all recorded it (MuJoCo locomotion: it shows walking whatever reward was paid), and over each window in
+    ``LATER_WINDOWS`` where such a group's runs are long and all reached it; none without such groups."""
+
+    def window(velocities: list[list[float]], first: int, last: int) -> str:
+        if min(len(velocity) for velocity in velocities) < last:
+            return "-"
+        return cell(interval(np.array([np.mean(velocity[first - 1 : last]) for velocity in velocities])), 2)
+
+    recorded: dict[tuple[str, str], list[list[float]]] = {}
+    for key, runs in sorted(groups.items()):
+        velocities = [run.get("forward_velocity") or [] for run in runs]
+        if all(len(velocity) >= 10 for velocity in velocities):
+            recorded[key] = velocities
+    if not recorded:
+        return []
+    long_runs = any(min(len(velocity) for velocity in velocities) >= LONG_RUN_EPISODES for velocities in recorded.values())
+    windows = ((8, 10), *LATER_WINDOWS) if long_runs else ((8, 10),)
+    rows = [
+        f"| {task} | {agent} | {len(velocities)} | " + " | ".join(window(velocities, a, b) for a, b in windows) + " |"
+        for (task, agent), velocities in recorded.items()
+    ]
+    return [
+        "",
+        "Mean forward velocity of the torso (m/s), " + ", ".join(f"episodes {a}-{b}" for a, b in windows) + ":",
+        "",
+        "| task | agent | seeds | " + " | ".join(f"eps {a}-{b}" for a, b in windows) + " |",
+        "|---|---|---|" + "---|" * len(windows),
+        *rows,
+    ]
 
 
 def later_table(groups: dict[tuple[str, str], list[dict[str, Any]]]) -> list[str]:

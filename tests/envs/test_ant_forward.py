@@ -67,3 +67,17 @@ def test_the_report_tabulates_the_forward_velocity_of_runs_that_recorded_it(tmp_
     lines = velocity_table(groups)
     assert lines[-1] == "| regmpc/AntGear30-v5 | cem_dae | 1 | 0.80 |"  # episodes 8-10: 0.7, 0.8, 0.9
     assert velocity_table({("Pendulum-v1", "cem"): [{"forward_velocity": None}]}) == []
+
+
+def test_the_velocity_table_of_long_runs_has_their_later_windows():
+    from regmpc.bench.report import velocity_table
+
+    fifty = [0.01 * episode for episode in range(1, 51)]  # episode k at k/100 m/s
+    groups = {
+        ("regmpc/AntGear30-v5", "sac"): [{"forward_velocity": fifty}],
+        ("regmpc/AntGear30-v5", "cem"): [{"forward_velocity": fifty[:30]}],
+    }
+    lines = velocity_table(groups)
+    assert "| task | agent | seeds | eps 8-10 | eps 21-25 | eps 46-50 |" in lines
+    assert "| regmpc/AntGear30-v5 | sac | 1 | 0.09 | 0.23 | 0.48 |" in lines
+    assert "| regmpc/AntGear30-v5 | cem | 1 | 0.09 | 0.23 | - |" in lines  # 30 episodes: 46-50 not reached
