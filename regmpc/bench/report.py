@@ -118,16 +118,18 @@ LONG_RUN_EPISODES = 20  # from this many training episodes a run's later windows
 LATER_WINDOWS = ((21, 25), (46, 50))  # first and last episodes, counted from 1: BRO's and DroQ's step budgets
 
 
+def window_cell(series: Sequence[Sequence[float]], first: int, last: int, decimals: int = 0) -> str:
+    """The interval cell of each run's mean of episodes ``first`` to ``last`` (counted from 1), or "-" where a run
+    did not reach ``last``. :param series: one per-episode sequence per seed."""
+    if min(len(values) for values in series) < last:
+        return "-"
+    return cell(interval(np.array([np.mean(values[first - 1 : last]) for values in series])), decimals)
+
+
 def velocity_table(groups: dict[tuple[str, str], list[dict[str, Any]]]) -> list[str]:
     """Lines of a table of the torso's mean forward velocity over episodes 8-10 for the groups whose runs
     all recorded it (MuJoCo locomotion: it shows walking whatever reward was paid), and over each window in
     ``LATER_WINDOWS`` where such a group's runs are long and all reached it; none without such groups."""
-
-    def window(velocities: list[list[float]], first: int, last: int) -> str:
-        if min(len(velocity) for velocity in velocities) < last:
-            return "-"
-        return cell(interval(np.array([np.mean(velocity[first - 1 : last]) for velocity in velocities])), 2)
-
     recorded: dict[tuple[str, str], list[list[float]]] = {}
     for key, runs in sorted(groups.items()):
         velocities = [run.get("forward_velocity") or [] for run in runs]
@@ -136,9 +138,9 @@ def velocity_table(groups: dict[tuple[str, str], list[dict[str, Any]]]) -> list[
     if not recorded:
         return []
     long_runs = any(min(len(velocity) for velocity in velocities) >= LONG_RUN_EPISODES for velocities in recorded.values())
-    windows = ((8, 10), *LATER_WINDOWS) if long_runs else ((8, 10),)
+    windows = ((8, 10), *(LATER_WINDOWS if long_runs else ()))
     rows = [
-        f"| {task} | {agent} | {len(velocities)} | " + " | ".join(window(velocities, a, b) for a, b in windows) + " |"
+        f"| {task} | {agent} | {len(velocities)} | " + " | ".join(window_cell(velocities, a, b, 2) for a, b in windows) + " |"
         for (task, agent), velocities in recorded.items()
     ]
     return [
@@ -155,16 +157,13 @@ def later_table(groups: dict[tuple[str, str], list[dict[str, Any]]]) -> list[str
     """Lines of a table of the later training episodes of the groups whose runs are long (at least
     ``LONG_RUN_EPISODES`` each): the mean return of the last 20 episodes (the paper's Fig. 6 metric) and
     of each window in ``LATER_WINDOWS`` the runs reached; none without such groups."""
-
-    def window(runs: list[dict[str, Any]], first: int, last: int) -> str:
-        return cell(interval(np.array([np.mean(run["train"][first - 1 : last]) for run in runs])))
-
     rows = []
     for (task, agent), runs in sorted(groups.items()):
-        episodes = min(len(run["train"]) for run in runs)
+        train = [run["train"] for run in runs]
+        episodes = min(len(values) for values in train)
         if episodes >= LONG_RUN_EPISODES:
-            cells = [window(runs, episodes - 19, episodes)]
-            cells += [window(runs, first, last) if episodes >= last else "-" for first, last in LATER_WINDOWS]
+            cells = [window_cell(train, episodes - 19, episodes)]
+            cells += [window_cell(train, first, last) for first, last in LATER_WINDOWS]
             rows.append(f"| {task} | {agent} | {len(runs)} | {episodes} | " + " | ".join(cells) + " |")
     if not rows:
         return []
