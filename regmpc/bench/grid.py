@@ -192,7 +192,7 @@ SPEED_SETTINGS = ("planning_compile",)
 
 
 # Settings a run without a regulariser never reads: such runs differing only in them ran the same agent.
-REGULARIZER_SETTINGS = ("reg_weight", "reg_weight_warmup", "regularizer_kwargs", "regularizer_epochs")
+REGULARIZER_SETTINGS = ("reg_weight", "reg_weight_warmup", "reg_weight_fade", "regularizer_kwargs", "regularizer_epochs")
 
 
 def _comparable(record: dict[str, Any]) -> dict[str, Any]:

@@ -26,6 +26,7 @@ LIMITS: dict[str, tuple[int, int]] = {
     "regularizer_epochs": (1, 100_000),
     "fit_samples": (1, 10**12),
     "reg_weight_warmup": (0, 10**6),
+    "reg_weight_fade": (0, 10**6),
     "batch_size": (1, 1_000_000),
     "buffer_size": (1, 100_000_000),
     "learning_starts": (0, 100_000_000),

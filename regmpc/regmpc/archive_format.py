@@ -24,6 +24,7 @@ TRAINING_SETTINGS = (
     "model_epochs",
     "fit_samples",
     "reg_weight_warmup",
+    "reg_weight_fade",
     "learning_rate",
     "batch_size",
     "model_val_fraction",

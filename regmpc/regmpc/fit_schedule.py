@@ -1,6 +1,6 @@
 """What RegularizedMPC does between episodes: fit the dynamics model and the regulariser on the
 whole replay buffer (``model_epochs`` passes, bounded by ``fit_samples``), and give the policy the
-penalty weight of the episode about to be planned (``reg_weight_warmup``); a mixin the algorithm
+penalty weight of the episode about to be planned (``reg_weight_warmup``, ``reg_weight_fade``); a mixin the algorithm
 class lists before SB3's base."""
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ class FitSchedule:
     fit_samples: int | None
     reg_weight: float
     reg_weight_warmup: int
+    reg_weight_fade: tuple[int, int] | None
     n_model_fits: int
     last_fit_metrics: dict[str, float]
     seconds_spent: dict[str, float]
@@ -54,12 +55,19 @@ class FitSchedule:
         for key, value in metrics.items():
             self.logger.record(f"train/{key}", value)
 
-    def _warm_up_reg_weight(self) -> None:
-        """Give the policy the penalty weight of the episode about to be planned (see ``reg_weight_warmup``);
-        ``reg_weight`` itself, the saved setting, stays."""
+    def _schedule_reg_weight(self) -> None:
+        """Give the policy the penalty weight of the episode about to be planned (see ``reg_weight_warmup`` and
+        ``reg_weight_fade``); ``reg_weight`` itself, the saved setting, stays. Without either, the policy's weight
+        is left as it is (a weight changed with ``change_settings`` keeps)."""
+        if self.reg_weight_warmup == 0 and self.reg_weight_fade is None:
+            return
+        share = 1.0
         if self.reg_weight_warmup > 0:
-            ramp = min(1.0, self.n_model_fits / (self.reg_weight_warmup + 1))
-            self.policy.change_settings(reg_weight=self.reg_weight * ramp)
+            share = min(1.0, self.n_model_fits / (self.reg_weight_warmup + 1))
+        if self.reg_weight_fade is not None:
+            first, last = self.reg_weight_fade
+            share *= min(1.0, max(0.0, (last - self.n_model_fits) / (last - first)))
+        self.policy.change_settings(reg_weight=self.reg_weight * share)
 
     def _passes(self, epochs: int, transitions: int) -> int:
         """Passes of a fit over ``transitions``: ``epochs``, at most ``fit_samples // transitions`` (and at least 1)."""

@@ -29,7 +29,7 @@ from regmpc.regmpc.legacy import LEGACY_NAMES
 from regmpc.regmpc.live_settings import LiveSettings
 from regmpc.regmpc.policies import MPCPolicy, MPCSettings
 from regmpc.regmpc.saving import AgentArchive
-from regmpc.regmpc.settings_checks import check_training_settings, checked_train_freq
+from regmpc.regmpc.settings_checks import check_fade, check_training_settings, checked_train_freq
 from regmpc.regmpc.shipped import ShippedConfigs
 from regmpc.regmpc.training_steps import TrainingSteps
 from regmpc.version import __version__
@@ -62,6 +62,10 @@ class RegularizedMPC(LiveSettings, AgentSetup, AgentArchive, ShippedConfigs, Tra
         first plans may leave the little data there is (exploration the regulariser would forbid): the episode
         planned after the k-th fit plans with ``reg_weight * min(1, k / (reg_weight_warmup + 1))``. 0: the whole
         weight from the first planned episode (the paper).
+    :param reg_weight_fade: ``(first, last)`` fits over which the penalty weight falls to 0, for a long run in which
+        the regulariser's hold on the data helps early and holds the plans back later: the episode planned after the
+        k-th fit plans with ``reg_weight`` times ``(last - k) / (last - first)``, within [0, 1] (the whole weight up to
+        the first fit, none from the last). Multiplies ``reg_weight_warmup``'s ramp. None (the default, the paper): no fade.
     :param regularizer_kwargs: the regulariser's settings: ``window`` (pairs per window w),
         ``noise_std`` (DAE noise sigma), ``stop_gradient``, ``hidden_sizes``, ``activation``.
     :param regularizer_epochs: regulariser passes per fit (default: ``model_epochs``).
@@ -138,6 +142,7 @@ class RegularizedMPC(LiveSettings, AgentSetup, AgentArchive, ShippedConfigs, Tra
         regularizer: str = "dae",
         reg_weight: float = 0.1,
         reg_weight_warmup: int = 0,
+        reg_weight_fade: tuple[int, int] | list[int] | None = None,
         regularizer_kwargs: dict[str, Any] | None = None,
         regularizer_epochs: int | None = None,
         dynamics: str = "probabilistic",
@@ -207,6 +212,7 @@ class RegularizedMPC(LiveSettings, AgentSetup, AgentArchive, ShippedConfigs, Tra
             regularizer_epochs,
             fit_samples,
             reg_weight_warmup,
+            reg_weight_fade,
             model_val_fraction,
             action_noise,
             replay_buffer_kwargs,
@@ -257,6 +263,7 @@ class RegularizedMPC(LiveSettings, AgentSetup, AgentArchive, ShippedConfigs, Tra
             model_val_fraction,
         )
         self.fit_samples, self.reg_weight_warmup = fit_samples, reg_weight_warmup
+        self.reg_weight_fade = None if reg_weight_fade is None else check_fade(reg_weight_fade)
         self.reward_fn, self.termination_fn = reward_fn, termination_fn
         self.__dict__.update(legacy_settings)
         self._translate_settings(from_constructor=True)
@@ -336,7 +343,7 @@ class RegularizedMPC(LiveSettings, AgentSetup, AgentArchive, ShippedConfigs, Tra
         callback.on_training_start(locals(), globals())
         assert self.env is not None
         while self.num_timesteps < total_timesteps:
-            self._warm_up_reg_weight()
+            self._schedule_reg_weight()
             rollout = self.collect_rollouts(
                 self.env,
                 train_freq=self.train_freq,  # type: ignore[arg-type]

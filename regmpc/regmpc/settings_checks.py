@@ -6,7 +6,7 @@ from typing import Any
 
 from stable_baselines3.common.noise import ActionNoise
 
-from regmpc.common.checks import LIMITS, check_integer, check_number
+from regmpc.common.checks import LIMITS, check_integer, check_number, is_integer
 
 
 def check_training_settings(
@@ -18,6 +18,7 @@ def check_training_settings(
     regularizer_epochs: Any,
     fit_samples: Any,
     reg_weight_warmup: Any,
+    reg_weight_fade: Any,
     model_val_fraction: Any,
     action_noise: Any,
     replay_buffer_kwargs: Any,
@@ -33,6 +34,8 @@ def check_training_settings(
     if fit_samples is not None:
         check_integer("fit_samples (None: no bound)", fit_samples, *LIMITS["fit_samples"])
     check_integer("reg_weight_warmup", reg_weight_warmup, *LIMITS["reg_weight_warmup"])
+    if reg_weight_fade is not None:
+        check_fade(reg_weight_fade)
     if not (isinstance(model_val_fraction, int | float) and 0 <= model_val_fraction < 1):
         raise ValueError(f"model_val_fraction must be in [0, 1), got {model_val_fraction!r}.")
     check_integer("buffer_size", buffer_size)
@@ -81,3 +84,18 @@ def checked_train_freq(train_freq: Any, n_envs: int = 1) -> tuple[int, str]:
             f'{n_envs} environments give it in steps, (n, "step").'
         )
     return int(frequency), unit
+
+
+def check_fade(reg_weight_fade: Any) -> tuple[int, int]:
+    """``reg_weight_fade`` as (first, last) fits.
+
+    :raises ValueError: not two integers in ``LIMITS["reg_weight_fade"]`` with the first below the second.
+    """
+    low, high = LIMITS["reg_weight_fade"]
+    pair = tuple(reg_weight_fade) if isinstance(reg_weight_fade, list | tuple) else ()
+    if len(pair) != 2 or not all(is_integer(fit) and low <= fit <= high for fit in pair) or pair[0] >= pair[1]:
+        raise ValueError(
+            f"reg_weight_fade must be None or (first, last): two fits, integers in [{low}, {high}] with first < last "
+            f"(the penalty weight falls from reg_weight after the first to 0 at the last), got {reg_weight_fade!r:.100}."
+        )
+    return int(pair[0]), int(pair[1])

@@ -1,5 +1,6 @@
-"""reg_weight_warmup: the penalty weight of the first planned episodes rises to reg_weight; the setting is
-saved, bad values are refused, and without it every planned episode has the whole weight."""
+"""reg_weight_warmup and reg_weight_fade: the penalty weight of the first planned episodes rises to reg_weight,
+and falls to 0 over the fade's fits; the settings are saved, bad values are refused, and without them every planned
+episode has the whole weight."""
 
 import pytest
 
@@ -41,3 +42,24 @@ def test_reg_weight_warmup_is_saved_and_checked(tmp_path):
     for bad in (-1, 1.5, "2", None):
         with pytest.raises(ValueError, match=r"reg_weight_warmup must be an integer in \[0, "):
             RegularizedMPC("Pendulum-v1", **TINY_AGENT, reg_weight_warmup=bad)
+
+
+def test_the_weight_fades_to_zero_between_the_fade_fits_then_stays_there(monkeypatch):
+    agent = RegularizedMPC(short_pendulum(4), **TINY_AGENT, reg_weight=0.6, reg_weight_fade=(1, 3))
+    # A random episode, then planned episodes after fits 1, 2, 3 and 4: the whole weight, half, then none.
+    assert weights_planned_with(agent, 20, monkeypatch) == pytest.approx([0.6, 0.3, 0.0])
+    assert agent.reg_weight == 0.6
+
+
+def test_a_fade_multiplies_the_warmup(monkeypatch):
+    agent = RegularizedMPC(short_pendulum(4), **TINY_AGENT, reg_weight=0.6, reg_weight_warmup=1, reg_weight_fade=[2, 4])
+    # Fits 1-4: the ramp 1/2, 1, 1, 1 times the fade 1, 1, 1/2, 0.
+    assert weights_planned_with(agent, 20, monkeypatch) == pytest.approx([0.3, 0.6, 0.3, 0.0])
+
+
+def test_reg_weight_fade_is_saved_and_checked(tmp_path):
+    RegularizedMPC("Pendulum-v1", **TINY_AGENT, reg_weight_fade=[10, 20]).save(tmp_path / "a")
+    assert RegularizedMPC.load(tmp_path / "a.zip").reg_weight_fade == (10, 20)
+    for bad in ((3, 3), (4, 2), (-1, 2), (1, 2, 3), (1.5, 2), "12", 5, (0, 10**7)):
+        with pytest.raises(ValueError, match=r"reg_weight_fade must be None or \(first, last\): two fits"):
+            RegularizedMPC("Pendulum-v1", **TINY_AGENT, reg_weight_fade=bad)
