@@ -63,3 +63,12 @@ def test_reg_weight_fade_is_saved_and_checked(tmp_path):
     for bad in ((3, 3), (4, 2), (-1, 2), (1, 2, 3), (1.5, 2), "12", 5, (0, 10**7)):
         with pytest.raises(ValueError, match=r"reg_weight_fade must be None or \(first, last\): two fits"):
             RegularizedMPC("Pendulum-v1", **TINY_AGENT, reg_weight_fade=bad)
+
+
+def test_a_loaded_agent_plans_with_the_weight_its_fits_had_reached(tmp_path, monkeypatch):
+    agent = RegularizedMPC(short_pendulum(4), **TINY_AGENT, reg_weight=0.6, reg_weight_fade=(1, 3))
+    weights_planned_with(agent, 12, monkeypatch)  # a random episode and two planned ones: two fits, then a third
+    assert agent.n_model_fits == 3 and agent.policy.settings.reg_weight == pytest.approx(0.0)
+    agent.save(tmp_path / "a")
+    loaded = RegularizedMPC.load(tmp_path / "a.zip")
+    assert loaded.reg_weight == 0.6 and loaded.policy.settings.reg_weight == pytest.approx(0.0)

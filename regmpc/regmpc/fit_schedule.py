@@ -47,6 +47,7 @@ class FitSchedule:
         )
         self.policy.set_training_mode(False)
         self.n_model_fits += 1
+        self._schedule_reg_weight()  # the weight of the episode this fit's model plans
         self.last_fit_metrics = metrics
         self.seconds_spent["model_fit"] += metrics.get("model_seconds", 0.0)
         self.seconds_spent["regularizer_fit"] += metrics.get("regularizer_seconds", 0.0)

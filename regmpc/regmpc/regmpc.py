@@ -343,7 +343,6 @@ class RegularizedMPC(LiveSettings, AgentSetup, AgentArchive, ShippedConfigs, Tra
         callback.on_training_start(locals(), globals())
         assert self.env is not None
         while self.num_timesteps < total_timesteps:
-            self._schedule_reg_weight()
             rollout = self.collect_rollouts(
                 self.env,
                 train_freq=self.train_freq,  # type: ignore[arg-type]

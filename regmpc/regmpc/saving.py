@@ -159,6 +159,7 @@ def read_agent(
         ) from None
     for name, value in progress.items():
         setattr(agent, name, value)
+    agent._schedule_reg_weight()  # a warm-up's or a fade's weight after the saved fits, as the saved agent planned
     return agent
 
 
