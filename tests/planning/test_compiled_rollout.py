@@ -16,7 +16,7 @@ from regmpc.planning.objective import ParticleObjective, TrajectoryObjective
 from tests.helpers import TINY_AGENT
 
 
-def objective(compile: bool, seed: int) -> ParticleObjective:
+def objective(compile: bool, seed: int, reg_weight: float = 0.5) -> ParticleObjective:
     torch.manual_seed(0)
     model = ProbabilisticDynamics(3, 2, hidden_sizes=(16, 16), ensemble_size=2)
     dae = DenoisingAutoencoder(3, 2, hidden_sizes=(16,))
@@ -26,7 +26,7 @@ def objective(compile: bool, seed: int) -> ParticleObjective:
         StatelessStep(ParticleStep(model, "ts_inf", 2, generator)),
         reward_fn=lambda obs, action, next_obs: -(next_obs**2).sum(-1) - 0.1 * (action**2).sum(-1),
         regularizer=dae,
-        reg_weight=0.5,
+        reg_weight=reg_weight,
         compile=compile,
     )
     return ParticleObjective(inner, 2)
@@ -53,6 +53,20 @@ def test_the_compiled_rollout_gives_the_eager_returns_and_gradients(monkeypatch)
         assert "failed" not in objective_module._COMPILED
     with torch.no_grad():  # calls autograd does not record run eagerly, on the same draws
         torch.testing.assert_close(compiled(actions)[0], eager(actions)[0])
+
+
+def test_a_new_penalty_weight_reuses_the_compiled_rollout(monkeypatch):
+    # reg_weight_fade changes the weight after every fit: each new value must not compile the rollout again.
+    monkeypatch.setattr(objective_module, "_COMPILED", {})
+    actions = torch.rand(1, 3, 4, 2) * 2 - 1
+    scores_and_gradient(objective(True, seed=7, reg_weight=0.5), actions)
+    with torch._dynamo.config.patch(error_on_recompile=True):
+        for weight in (0.4, 0.3, 0.05):
+            got, gradient = scores_and_gradient(objective(True, seed=7, reg_weight=weight), actions)
+            expected, expected_gradient = scores_and_gradient(objective(False, seed=7, reg_weight=weight), actions)
+            torch.testing.assert_close(got, expected, rtol=1e-4, atol=1e-5)
+            torch.testing.assert_close(gradient, expected_gradient, rtol=1e-4, atol=1e-5)
+    assert "failed" not in objective_module._COMPILED or not (shutil.which("c++") or shutil.which("g++"))
 
 
 def test_a_failed_compilation_warns_once_and_plans_eagerly(monkeypatch):
