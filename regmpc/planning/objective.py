@@ -65,11 +65,10 @@ class TrajectoryObjective:
         self.reward_fn = reward_fn
         self.termination_fn = termination_fn
         self.regularizer = regularizer if reg_weight != 0.0 else None
-        self.reg_weight = reg_weight
         # A tensor, so a compiled rollout takes the weight as an input: a weight that changes between fits
         # (reg_weight_warmup, reg_weight_fade) would otherwise recompile it at every new value, and eagerly
         # after torch's recompile limit (8).
-        self._reg_weight = torch.tensor(reg_weight, dtype=torch.float32)
+        self.reg_weight = torch.tensor(reg_weight, dtype=torch.float32)
         self.unscale_action = unscale_action
 
     @property
@@ -130,7 +129,7 @@ class TrajectoryObjective:
         penalty = None
         if self.regularizer is not None:
             penalty = self.regularizer.penalty(obs_seq[:, :-1], flat_actions, mask=alive_before)
-            returns = returns - self._reg_weight * penalty
+            returns = returns - self.reg_weight * penalty
         info = {
             "observations": obs_seq.reshape(n_problems, n_candidates, horizon + 1, -1),
             "rewards": reward_seq.reshape(n_problems, n_candidates, horizon),
