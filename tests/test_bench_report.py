@@ -232,3 +232,18 @@ def test_report_intervals_do_not_depend_on_what_ran_before():
         results.append((interval(scores), [band.tolist() for band in curve_band(returns)]))
         assert (np.random.get_state()[1] == before).all()  # the global stream is given back as it was
     assert results[0] == results[1]
+
+
+def test_the_reports_iqm_and_curve_means_are_rliables_to_the_last_bit():
+    from rliable import metrics
+
+    from regmpc.bench.intervals import episode_means, interquartile_mean
+
+    generator = np.random.default_rng(0)
+    for runs in range(1, 12):
+        scores = generator.normal(1000.0, 900.0, size=(runs, 1))
+        assert interquartile_mean(scores) == metrics.aggregate_iqm(scores), runs
+    assert interquartile_mean(np.array([[3], [1], [2], [9]])) == 2.5  # integers trimmed as floats
+    samples = generator.normal(size=(5, 1, 30))  # (runs, tasks, episodes): a bootstrap sample of a curve band
+    per_episode = [metrics.aggregate_mean(samples[:, :, episode]) for episode in range(30)]
+    np.testing.assert_array_equal(episode_means(samples), per_episode)

@@ -26,34 +26,46 @@ def _seeded_bootstrap() -> Iterator[None]:
         np.random.set_state(state)
 
 
+def interquartile_mean(scores: np.ndarray) -> float:
+    """The 25% trimmed mean of all of ``scores``: rliable's ``aggregate_iqm`` (scipy's ``trim_mean`` with
+    ``axis=None``), element for element the same partition and mean, without scipy's argument handling,
+    which costs about 0.5 ms a call: a bootstrap calls it BOOTSTRAP_REPS times a cell."""
+    flat = np.ravel(scores)
+    cut = int(0.25 * flat.size)
+    kept = np.partition(flat, (cut, flat.size - cut - 1))[cut : flat.size - cut]
+    return float(np.mean(kept.astype(np.float64, copy=False)))
+
+
 def interval(scores: np.ndarray) -> tuple[float, float, float]:
     """IQM of ``scores`` (one per seed) and its 95% stratified-bootstrap interval (rliable)."""
-    from rliable import library, metrics
+    from rliable import library
 
     if len(scores) == 1:  # one seed: no spread to resample
         return float(scores[0]), float("nan"), float("nan")
     with _seeded_bootstrap():
         point, bands = library.get_interval_estimates(
             {"run": scores.reshape(-1, 1)},
-            lambda x: np.array([metrics.aggregate_iqm(x)]),
+            lambda x: np.array([interquartile_mean(x)]),
             reps=BOOTSTRAP_REPS,
         )
     return float(point["run"][0]), float(bands["run"][0, 0]), float(bands["run"][1, 0])
 
 
+def episode_means(samples: np.ndarray) -> np.ndarray:
+    """rliable's ``aggregate_mean`` of every episode of ``samples`` (runs, tasks, episodes) -> (episodes,), at once."""
+    return np.mean(np.mean(samples, axis=0), axis=0)
+
+
 def curve_band(returns: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Mean over seeds per episode of ``returns`` (seeds, episodes) and its 95% bootstrap band (rliable)."""
-    from rliable import library, metrics
+    from rliable import library
 
     mean = returns.mean(0)
     if len(returns) == 1:
         return mean, mean, mean
 
-    def per_episode(x: np.ndarray) -> np.ndarray:
-        return np.array([metrics.aggregate_mean(x[:, :, episode]) for episode in range(x.shape[-1])])
-
     with _seeded_bootstrap():
-        _, bands = library.get_interval_estimates({"run": returns[:, None, :]}, per_episode, reps=BOOTSTRAP_REPS)
+        _, bands = library.get_interval_estimates({"run": returns[:, None, :]}, episode_means, reps=BOOTSTRAP_REPS)
     return mean, bands["run"][0], bands["run"][1]
 
 
