@@ -33,7 +33,7 @@ def interquartile_mean(scores: np.ndarray) -> float:
     flat = np.ravel(scores)
     cut = int(0.25 * flat.size)
     kept = np.partition(flat, (cut, flat.size - cut - 1))[cut : flat.size - cut]
-    return float(np.mean(kept.astype(np.float64, copy=False)))
+    return float(np.mean(kept))  # integers averaged as floats, as scipy does
 
 
 def interval(scores: np.ndarray) -> tuple[float, float, float]:
